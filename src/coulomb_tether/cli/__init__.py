@@ -1,0 +1,65 @@
+"""The ``ctether`` command line: a thin layer over the Python API.
+
+Each module in :data:`COMMAND_MODULES` exposes ``register(subparsers)``, adding its
+subcommands; a subcommand's handler takes the parsed arguments and returns an exit
+code. Bad input (``ValueError``, including :class:`~coulomb_tether.errors.ScenarioError`)
+prints one line and exits with code 2; a physical event during a run exits with code 3.
+"""
+
+import argparse
+import importlib
+import sys
+
+from .._version import __version__
+from ..errors import PhysicalEvent
+
+COMMAND_MODULES = [
+    "core",
+    "sphere",
+]
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose usage errors are one line, exit code 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser():
+    """The full ``ctether`` parser with every registered subcommand."""
+    parser = _Parser(
+        prog="ctether",
+        description="Two-craft Coulomb tether formations: analysis, simulation and "
+        "the dissertation's reproduction report. SI units throughout.",
+    )
+    parser.add_argument("--version", action="version", version=f"ctether {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name in COMMAND_MODULES:
+        importlib.import_module(f"{__name__}.{name}").register(sub)
+    return parser
+
+
+def fail(message, code=2):
+    """Print ``ctether: error: message`` on stderr and return ``code``."""
+    print(f"ctether: error: {message}", file=sys.stderr)
+    return code
+
+
+def main(argv=None):
+    """Entry point of the ``ctether`` script; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args) or 0
+    except PhysicalEvent as exc:
+        return fail(str(exc), code=3)
+    except (ValueError, TypeError, OSError) as exc:
+        return fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
+    except KeyboardInterrupt:
+        return fail("interrupted", code=130)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,132 @@
+"""The protocol every relative-equilibrium configuration implements.
+
+A configuration module is the single source of truth for its physics: the reference
+charge product, the exact kinematics between the relative position vector and
+(L, angles), the linearised closed-loop model, and the gains it uses. The linear
+analysis, the nonlinear simulation, the report and the tests all ask it.
+
+Conventions (SI, except where nondimensional is stated):
+
+- Hill frame O = {o_r, o_theta, o_h} of the chief (formation centre of mass) orbit.
+- r = rho_1 - rho_2 is the relative position of craft 1 with respect to craft 2;
+  L = |r|; the tether axis of the body frame B points along r.
+- Nondimensional time tau = Omega t; primes are d/dtau. Linear-model states keep
+  lengths in metres and angles in radians, as in the dissertation (Eq. 4.43).
+- The nondimensional charge-product unit is
+  ``Q0 = Omega^2 L_ref^3 m1 m2 / ((m1 + m2) k_c)`` (C^2), so that Eq. 4.7 reads
+  Q_ref = -3 Q0 and Eq. 5.6 reads Q_ref = +Q0.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import constants
+
+
+def charge_unit(m1, m2, l_ref, omega, k_c=constants.K_C):
+    """The charge-product unit ``Q0 = Omega^2 L_ref^3 m1 m2 / ((m1 + m2) k_c)``.
+
+    Parameters
+    ----------
+    m1, m2 : float, kg
+        Craft masses.
+    l_ref : float, m
+        Reference separation.
+    omega : float, rad/s
+        Chief orbit rate.
+    k_c : float, N m^2/C^2
+        Coulomb's constant.
+
+    Returns
+    -------
+    float, C^2
+    """
+    return omega**2 * l_ref**3 * m1 * m2 / ((m1 + m2) * k_c)
+
+
+def reduced_mass(m1, m2):
+    """``m1 m2 / (m1 + m2)``, kg."""
+    return m1 * m2 / (m1 + m2)
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """A linearised closed-loop model ``x' = (A0 + B K) x`` in nondimensional time.
+
+    Attributes
+    ----------
+    A0 : numpy.ndarray
+        Open-loop state matrix (6 x 6), tau = Omega t.
+    B : numpy.ndarray
+        Input matrix (6 x m): columns act on the state derivatives.
+    K : numpy.ndarray
+        Feedback gain matrix (m x 6), u = K x.
+    states : tuple of str
+        State names, e.g. ``("psi", "psi'", "dL", "dL'", "theta", "theta'")``.
+    inputs : tuple of str
+        Input names; ``"u_Q"`` is the charge input in nondimensional acceleration
+        units of metres (``u_Q = L_ref dQ / Q0``), thrust inputs likewise.
+    coupled : tuple of int
+        Indices of the coupled, controlled states whose characteristic polynomial is
+        ``char_poly``.
+    decoupled : dict
+        Mode name -> state indices of each decoupled mode.
+    """
+
+    A0: np.ndarray
+    B: np.ndarray
+    K: np.ndarray
+    states: tuple
+    inputs: tuple
+    coupled: tuple
+    decoupled: dict
+
+    @property
+    def A(self):
+        """The closed-loop state matrix ``A0 + B K``."""
+        return self.A0 + self.B @ self.K
+
+    def block(self, indices):
+        """The closed-loop matrix restricted to ``indices`` (a decoupled block)."""
+        idx = np.asarray(indices)
+        return self.A[np.ix_(idx, idx)]
+
+
+def second_derivative_from_cartesian(config, q, qdot, rddot):
+    """Accelerations of (L, a1, a2) from the Cartesian relative acceleration.
+
+    With ``r = L u(a1, a2)``: ``r'' = J q'' + (dJ/dt) q'``, solved for ``q''``.
+
+    Parameters
+    ----------
+    config : configuration module
+    q : array (3,)
+        (L, a1, a2) in m, rad.
+    qdot : array (3,)
+        Their rates (any consistent time unit).
+    rddot : array (3,)
+        Relative acceleration in Hill components (same units).
+    """
+    L, a1, a2 = q
+    Ld, a1d, a2d = qdot
+    u, ua, ub, uaa, uab, ubb = config.unit_vector_derivatives(a1, a2)
+    J = np.column_stack([u, L * ua, L * ub])
+    Jdot_qdot = (2 * Ld * (ua * a1d + ub * a2d)
+                 + L * (uaa * a1d**2 + 2 * uab * a1d * a2d + ubb * a2d**2))
+    return np.linalg.solve(J, rddot - Jdot_qdot)
+
+
+def cartesian_from_spherical(config, q, qdot):
+    """Relative position and velocity from (L, a1, a2) and their rates.
+
+    Returns
+    -------
+    r, rdot : numpy.ndarray (3,)
+        Hill-frame components, same length/time units as the input.
+    """
+    L, a1, a2 = q
+    u, ua, ub, *_ = config.unit_vector_derivatives(a1, a2)
+    r = L * u
+    rdot = qdot[0] * u + L * (ua * qdot[1] + ub * qdot[2])
+    return r, rdot

@@ -1,0 +1,34 @@
+"""Physical constants with the dissertation's values (SI units throughout).
+
+Every quantity here is a plain float in SI units.
+"""
+
+#: Coulomb's constant k_c, N m^2 / C^2 (the dissertation uses 8.99e9, Sec. 4.2).
+K_C = 8.99e9
+
+#: Earth's gravitational parameter mu = G M_e, m^3 / s^2.
+MU_EARTH = 3.986004418e14
+
+#: Orbit rate of the geostationary chief orbit used throughout, rad/s (Table 4.1).
+OMEGA_GEO = 7.2915e-5
+
+#: Vacuum permittivity eps_0, F/m, chosen consistent with K_C = 1 / (4 pi eps_0).
+EPS0 = 1.0 / (4.0 * 3.141592653589793 * K_C)
+
+
+def chief_radius(omega, mu=MU_EARTH):
+    """Radius of the circular chief orbit with rate ``omega``.
+
+    Parameters
+    ----------
+    omega : float, rad/s
+        Orbit rate of the circular chief orbit.
+    mu : float, m^3/s^2
+        Gravitational parameter of the central body.
+
+    Returns
+    -------
+    float, m
+        ``(mu / omega^2)^(1/3)`` (Kepler's third law, Eq. 4.39).
+    """
+    return (mu / omega**2) ** (1.0 / 3.0)

@@ -1,0 +1,56 @@
+"""Control laws and charge allocation.
+
+The numerical kernels here work in the nondimensional units of the propagation
+engine: lengths in units of the reference length L0, time tau = Omega t, charge
+products in units of ``Q0 = Omega^2 L0^3 m1 m2 / ((m1 + m2) k_c)`` (C^2).
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def charge_feedback(L, L_rate, L_ref, L_ref_rate, q_ref, C1, C2):
+    """Commanded charge product ``Q = Q_ref + dQ`` (Eq. 4.18, 4.20), nondimensional.
+
+    ``dQ = -C1~ (L - L_ref) - C2~ (L' - L_ref')`` in units of Q0 with L in units of L0:
+    Eq. 4.18 divided by Q0, so the gains are the dissertation's tilde gains.
+    """
+    return q_ref - C1 * (L - L_ref) - C2 * (L_rate - L_ref_rate)
+
+
+def allocate_charges(Q):
+    """Craft charges realising the product ``Q`` with equal magnitudes (C).
+
+    ``q1 = sqrt|Q|``, ``q2 = sign(Q) q1`` (Eq. 4.21-4.22 as corrected in ERRATA: the
+    dissertation's ``q2 = -q1`` only realises ``q1 q2 = Q`` while Q < 0).
+
+    Parameters
+    ----------
+    Q : float or array, C^2
+
+    Returns
+    -------
+    q1, q2 : float or array, C
+    """
+    Q = np.asarray(Q, dtype=float)
+    q1 = np.sqrt(np.abs(Q))
+    return q1, np.sign(Q) * q1
+
+
+@njit(cache=True)
+def debye_factor(L, inv_debye, yukawa):
+    """Screening factor of the Coulomb force at separation L (nondimensional).
+
+    ``exp(-L/ld)`` as Eq. 4.2 writes it, or the Yukawa gradient
+    ``exp(-L/ld) (1 + L/ld)`` (ERRATA). ``inv_debye = L0 / ld``; 0 means vacuum.
+    """
+    if inv_debye == 0.0:
+        return 1.0
+    x = L * inv_debye
+    f = math.exp(-x)
+    if yukawa:
+        f *= 1.0 + x
+    return f

@@ -1,0 +1,136 @@
+"""Nonlinear equations of motion of the two craft, compiled with numba.
+
+Nondimensional units throughout (module docstring of :mod:`coulomb_tether.control`):
+lengths in units of L0, time tau = Omega t; the chief orbit has radius
+``Rn = R / L0`` and unit rate, so mu = Rn^3.
+
+Two formulations of the same physics (two-body gravity on each craft, Coulomb force
+between them, Eq. 4.48):
+
+- ``relative`` (Encke, the default): the offsets rho_i of both craft from the chief,
+  in the rotating Hill frame, with the differential gravity evaluated without
+  cancellation. State ``[rho1, rho1', rho2, rho2']``.
+- ``inertial`` (Cowell, Eq. 4.48 as written): inertial positions and velocities
+  ``[r1, v1, r2, v2]``. At GEO adjacent doubles are 7.5e-9 m apart, which bounds its
+  accuracy whatever the tolerance.
+
+The parameter vector ``p`` is built by :func:`coulomb_tether.dynamics.problem.build`:
+
+    p[0] Rn          chief radius / L0
+    p[1] w1, p[2] w2 m2/M, m1/M (Coulomb acceleration weights of craft 1, 2)
+    p[3] Q_ref       reference charge product / Q0
+    p[4] C1, p[5] C2 charge feedback gains (tilde)
+    p[6] L_ref       reference length / L0
+    p[7] inv_debye   L0 / lambda_d (0: vacuum)
+    p[8] yukawa      1.0 for the Yukawa gradient, 0.0 for Eq. 4.2's factor
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..control import charge_feedback, debye_factor
+
+NPARAM = 9
+
+
+@njit(cache=True)
+def _gravity_difference(x, y, z, Rn, out):
+    """Differential gravity of an offset (x, y, z) from the chief, in Hill axes.
+
+    g = -rho + (1 - (R/r)^3) r  with r = (Rn + x, y, z); the bracket is evaluated as
+    -expm1(-1.5 log1p(q)) with q = (2 Rn x + |rho|^2) / Rn^2, free of cancellation.
+    """
+    q = (2.0 * Rn * x + x * x + y * y + z * z) / (Rn * Rn)
+    c = -math.expm1(-1.5 * math.log1p(q))
+    out[0] = -x + c * (Rn + x)
+    out[1] = -y + c * y
+    out[2] = -z + c * z
+
+
+@njit(cache=True)
+def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
+    """Coulomb acceleration factor ``Q f(L) / L^3`` and (L, L') for r = rho1 - rho2."""
+    L = math.sqrt(dx * dx + dy * dy + dz * dz)
+    Ld = (dx * ddx + dy * ddy + dz * ddz) / L
+    Q = charge_feedback(L, Ld, p[6], 0.0, p[3], p[4], p[5])
+    return Q * debye_factor(L, p[7], p[8] != 0.0) / (L * L * L)
+
+
+@njit(cache=True)
+def rhs_relative(t, y, p, dy):
+    """Encke form in the rotating Hill frame: ``dy = f(t, y)``."""
+    Rn = p[0]
+    g = np.empty(3)
+    dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
+    s = coulomb_scale(dx, dyy, dz, y[3] - y[9], y[4] - y[10], y[5] - y[11], p)
+    for k, w, sign in ((0, p[1], 1.0), (6, p[2], -1.0)):
+        _gravity_difference(y[k], y[k + 1], y[k + 2], Rn, g)
+        dy[k] = y[k + 3]
+        dy[k + 1] = y[k + 4]
+        dy[k + 2] = y[k + 5]
+        dy[k + 3] = 2.0 * y[k + 4] + y[k] + g[0] + sign * w * s * dx
+        dy[k + 4] = -2.0 * y[k + 3] + y[k + 1] + g[1] + sign * w * s * dyy
+        dy[k + 5] = g[2] + sign * w * s * dz
+
+
+@njit(cache=True)
+def rhs_inertial(t, y, p, dy):
+    """Cowell form of Eq. 4.48 in inertial axes: ``dy = f(t, y)``, mu = Rn^3."""
+    mu = p[0] ** 3
+    dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
+    s = coulomb_scale(dx, dyy, dz, y[3] - y[9], y[4] - y[10], y[5] - y[11], p)
+    for k, w, sign in ((0, p[1], 1.0), (6, p[2], -1.0)):
+        r = math.sqrt(y[k] ** 2 + y[k + 1] ** 2 + y[k + 2] ** 2)
+        a = -mu / (r * r * r)
+        dy[k] = y[k + 3]
+        dy[k + 1] = y[k + 4]
+        dy[k + 2] = y[k + 5]
+        dy[k + 3] = a * y[k] + sign * w * s * dx
+        dy[k + 4] = a * y[k + 1] + sign * w * s * dyy
+        dy[k + 5] = a * y[k + 2] + sign * w * s * dz
+
+
+RHS = {"relative": rhs_relative, "inertial": rhs_inertial}
+
+
+def to_inertial(tau, y, Rn):
+    """Relative-form states (..., 12) at nondimensional times ``tau`` -> inertial."""
+    tau = np.asarray(tau, dtype=float)
+    y = np.asarray(y, dtype=float)
+    c, s = np.cos(tau)[..., None], np.sin(tau)[..., None]
+    out = np.empty_like(y)
+    for k in (0, 6):
+        x, yy, z = y[..., k] + Rn, y[..., k + 1], y[..., k + 2]
+        # inertial velocity in rotating axes: rho' + e_z x r
+        vx, vy, vz = y[..., k + 3] - yy, y[..., k + 4] + x, y[..., k + 5]
+        out[..., k] = c[..., 0] * x - s[..., 0] * yy
+        out[..., k + 1] = s[..., 0] * x + c[..., 0] * yy
+        out[..., k + 2] = z
+        out[..., k + 3] = c[..., 0] * vx - s[..., 0] * vy
+        out[..., k + 4] = s[..., 0] * vx + c[..., 0] * vy
+        out[..., k + 5] = vz
+    return out
+
+
+def to_relative(tau, y, Rn):
+    """Inertial states (..., 12) at nondimensional times ``tau`` -> Hill offsets."""
+    tau = np.asarray(tau, dtype=float)
+    y = np.asarray(y, dtype=float)
+    c, s = np.cos(tau), np.sin(tau)
+    out = np.empty_like(y)
+    for k in (0, 6):
+        X, Y, Z = y[..., k], y[..., k + 1], y[..., k + 2]
+        VX, VY, VZ = y[..., k + 3], y[..., k + 4], y[..., k + 5]
+        x = c * X + s * Y
+        yy = -s * X + c * Y
+        vx = c * VX + s * VY
+        vy = -s * VX + c * VY
+        out[..., k] = x - Rn
+        out[..., k + 1] = yy
+        out[..., k + 2] = Z
+        out[..., k + 3] = vx + yy
+        out[..., k + 4] = vy - x
+        out[..., k + 5] = VZ
+    return out

@@ -1,0 +1,128 @@
+"""From a scenario to the numbers the engine integrates.
+
+:func:`build` resolves a :class:`~coulomb_tether.scenario.Scenario` into a
+:class:`Problem`: nondimensional parameters, the initial state of both craft, the
+sample times, and the unit conversions back to SI.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import constants
+from ..configurations import get_configuration
+from ..configurations.base import cartesian_from_spherical, charge_unit
+from .equations import NPARAM
+
+
+@dataclass(frozen=True)
+class Problem:
+    """Everything the nonlinear engine needs, in nondimensional units.
+
+    Attributes
+    ----------
+    config : module
+        The configuration model.
+    p : numpy.ndarray
+        Parameter vector (see :mod:`coulomb_tether.dynamics.equations`).
+    y0 : numpy.ndarray (12,)
+        Initial relative-form state ``[rho1, rho1', rho2, rho2']``.
+    tau : numpy.ndarray
+        Sample times, tau = Omega t.
+    omega : float, rad/s
+    l0 : float, m
+        Length unit (the reference length).
+    q0 : float, C^2
+        Charge-product unit.
+    q_ref : float, C^2
+        Reference charge product used by the controller.
+    gains : dict
+        Nondimensional gains.
+    masses : tuple of float, kg
+    radii : tuple of float, m
+    rtol, atol : float
+        Integrator tolerances.
+    dynamics : str
+        ``"relative"`` or ``"inertial"``.
+    """
+
+    config: object
+    p: np.ndarray
+    y0: np.ndarray
+    tau: np.ndarray
+    omega: float
+    l0: float
+    q0: float
+    q_ref: float
+    gains: dict
+    masses: tuple
+    radii: tuple
+    rtol: float
+    atol: float
+    dynamics: str
+
+    @property
+    def rn(self):
+        """Chief orbit radius in units of L0."""
+        return float(self.p[0])
+
+    @property
+    def time(self):
+        """Sample times in seconds."""
+        return self.tau / self.omega
+
+
+def reference_charge(scenario):
+    """The controller's reference charge product Q_ref (C^2) for ``scenario``."""
+    config = get_configuration(scenario.configuration)
+    m1, m2 = scenario.craft.mass
+    l0, omega = scenario.reference.L0, scenario.orbit.omega
+    if scenario.control.get("reference_charge", "linearized") == "exact":
+        return config.q_ref_exact(m1, m2, l0, omega, scenario.orbit.mu)
+    return config.q_ref(m1, m2, l0, omega)
+
+
+def initial_offsets(config, initial, l0, omega, m1, m2):
+    """Initial relative-form state (12,) from the scenario's [initial] deviations.
+
+    Both craft are placed about the chief (centre of mass at the chief, at rest in the
+    Hill frame); the relative vector follows the exact kinematics of ``config``.
+    """
+    a1, a2 = config.angles
+    q = np.array([l0 + initial["dL"], initial[a1], initial[a2]]) / np.array([l0, 1, 1])
+    qdot = np.array([initial["dL_rate"] / l0, initial[f"{a1}_rate"],
+                     initial[f"{a2}_rate"]]) / omega
+    r, rdot = cartesian_from_spherical(config, q, qdot)
+    M = m1 + m2
+    y0 = np.empty(12)
+    y0[0:3], y0[3:6] = m2 / M * r, m2 / M * rdot
+    y0[6:9], y0[9:12] = -m1 / M * r, -m1 / M * rdot
+    return y0
+
+
+def build(scenario):
+    """Resolve ``scenario`` into a :class:`Problem`."""
+    config = get_configuration(scenario.configuration)
+    m1, m2 = scenario.craft.mass
+    l0 = scenario.reference.L0
+    omega, mu = scenario.orbit.omega, scenario.orbit.mu
+    q0 = charge_unit(m1, m2, l0, omega)
+    qref = reference_charge(scenario)
+    g = config.gains(scenario.to_dict()["control"])
+    M = m1 + m2
+    debye = scenario.plasma.debye_length
+    p = np.zeros(NPARAM)
+    p[0] = constants.chief_radius(omega, mu) / l0
+    p[1], p[2] = m2 / M, m1 / M
+    p[3] = qref / q0
+    p[4], p[5] = g["C1"], g["C2"]
+    p[6] = 1.0
+    p[7] = 0.0 if math.isinf(debye) else l0 / debye
+    p[8] = 1.0 if scenario.plasma.screening == "yukawa" else 0.0
+    y0 = initial_offsets(config, scenario.to_dict()["initial"], l0, omega, m1, m2)
+    sim = scenario.simulation
+    tau = np.linspace(0.0, sim.duration * omega, sim.samples)
+    return Problem(config=config, p=p, y0=y0, tau=tau, omega=omega, l0=l0, q0=q0,
+                   q_ref=qref, gains=g, masses=(m1, m2), radii=tuple(scenario.craft.radius),
+                   rtol=sim.rtol, atol=sim.atol, dynamics=sim.dynamics)

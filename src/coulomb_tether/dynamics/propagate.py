@@ -1,0 +1,67 @@
+"""Propagation of the nonlinear equations, with an explicit failure policy.
+
+A run that fails raises a :class:`~coulomb_tether.errors.PhysicalEvent` subclass with
+the time (s) it happened: collision (separation below the sum of the radii),
+non-finite state, or the integrator's own failure message.
+"""
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import CollisionError, IntegrationError, NonFiniteStateError
+from .equations import RHS, to_inertial, to_relative
+
+
+def propagate_scipy(problem, *, rtol=None, atol=None, dynamics=None, method="DOP853"):
+    """Integrate ``problem`` with :func:`scipy.integrate.solve_ivp`.
+
+    Parameters
+    ----------
+    problem : coulomb_tether.dynamics.problem.Problem
+    rtol, atol : float, optional
+        Override the problem's tolerances (nondimensional state).
+    dynamics : {"relative", "inertial"}, optional
+        Override the formulation.
+    method : str
+        solve_ivp method.
+
+    Returns
+    -------
+    numpy.ndarray (samples, 12)
+        Relative-form states ``[rho1, rho1', rho2, rho2']`` at ``problem.tau``
+        (inertial runs are converted back).
+    """
+    dynamics = dynamics or problem.dynamics
+    rtol = problem.rtol if rtol is None else rtol
+    atol = problem.atol if atol is None else atol
+    rhs = RHS[dynamics]
+    p = problem.p
+    y0 = problem.y0 if dynamics == "relative" else to_inertial(0.0, problem.y0, problem.rn)
+    contact = (problem.radii[0] + problem.radii[1]) / problem.l0
+
+    def fun(t, y):
+        dy = np.empty(12)
+        rhs(t, y, p, dy)
+        return dy
+
+    def collision(t, y):
+        return np.sqrt((y[0] - y[6]) ** 2 + (y[1] - y[7]) ** 2 + (y[2] - y[8]) ** 2) - contact
+
+    collision.terminal = True
+    collision.direction = -1
+    sol = solve_ivp(fun, (problem.tau[0], problem.tau[-1]), y0, method=method,
+                    t_eval=problem.tau, rtol=rtol, atol=atol, events=collision)
+    if sol.status == 1:
+        raise CollisionError(sol.t_events[0][0] / problem.omega,
+                             f"separation fell to r1 + r2 = {contact * problem.l0:g} m")
+    if sol.status != 0:
+        t_fail = (sol.t[-1] if sol.t.size else 0.0) / problem.omega
+        raise IntegrationError(t_fail, sol.message)
+    y = sol.y.T
+    bad = ~np.isfinite(y).all(axis=1)
+    if bad.any():
+        raise NonFiniteStateError(problem.tau[np.argmax(bad)] / problem.omega,
+                                  "the state became NaN or infinite")
+    if dynamics == "inertial":
+        y = to_relative(problem.tau, y, problem.rn)
+    return y

@@ -1,0 +1,13 @@
+"""Modules that register report entries; add a capability by adding its module name."""
+
+import importlib
+
+MODULES = [
+    "radial",
+    "electrostatics",
+]
+
+
+def load_all():
+    for name in MODULES:
+        importlib.import_module(f"{__name__}.{name}")

@@ -1,0 +1,163 @@
+"""``simulate``: the nonlinear and linearised models side by side in one dataset.
+
+The output schema (PRODUCT.md): dimension ``time`` (s) and, when both models run,
+``model`` = ``"linear"``, ``"nonlinear"``; variables ``L``, ``dL``, ``L_ref`` (m), the
+configuration's angles (rad), ``q1``, ``q2`` (C), ``Q`` (C^2); global attributes carry
+the scenario as TOML and the package version.
+"""
+
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from ._version import __version__
+from .control import allocate_charges
+from .dynamics.linear import initial_state, propagate_linear
+from .dynamics.problem import build
+from .dynamics.propagate import propagate_scipy
+from .stability.routh import StabilityWarning, hurwitz
+
+MODELS = ("linear", "nonlinear")
+
+
+def observe_nonlinear(problem, y):
+    """Exact observables from relative-form states ``y`` (k, 12).
+
+    L and the angles are taken in the Hill frame of the formation centre of mass
+    (o_r along the centre-of-mass position, o_h along its orbital angular momentum),
+    through the configuration's exact kinematics; the charge follows the same feedback
+    law as the simulation, from the exact separation and separation rate.
+
+    Returns
+    -------
+    dict of numpy.ndarray, SI units
+    """
+    config, l0, Rn = problem.config, problem.l0, problem.rn
+    m1, m2 = problem.masses
+    M = m1 + m2
+    r = y[:, 0:3] - y[:, 6:9]
+    rd = y[:, 3:6] - y[:, 9:12]
+    cm = (m1 * y[:, 0:3] + m2 * y[:, 6:9]) / M
+    cm_d = (m1 * y[:, 3:6] + m2 * y[:, 9:12]) / M
+    pos = cm + np.array([Rn, 0.0, 0.0])
+    vel = cm_d + np.stack([-pos[:, 1], pos[:, 0], np.zeros(len(pos))], axis=1)
+    o_r = pos / np.linalg.norm(pos, axis=1, keepdims=True)
+    h = np.cross(pos, vel)
+    o_h = h / np.linalg.norm(h, axis=1, keepdims=True)
+    o_t = np.cross(o_h, o_r)
+    r_cm = np.stack([(r * o_r).sum(1), (r * o_t).sum(1), (r * o_h).sum(1)], axis=1)
+    L, a1, a2 = config.angles_from_vector(r_cm)
+    L_rate = (r * rd).sum(1) / L
+    g = problem.gains
+    qn = problem.q_ref / problem.q0 - g["C1"] * (L - 1.0) - g["C2"] * L_rate
+    Q = qn * problem.q0
+    q1, q2 = allocate_charges(Q)
+    return {"L": L * l0, "dL": (L - 1.0) * l0, config.angles[0]: a1,
+            config.angles[1]: a2, "Q": Q, "q1": q1, "q2": q2,
+            "cm_offset": np.linalg.norm(cm, axis=1) * l0}
+
+
+def observe_linear(problem, x):
+    """Observables (SI) from linear-model states ``x`` (k, 6)."""
+    config, l0 = problem.config, problem.l0
+    g = problem.gains
+    dL, dL_rate = x[:, 2], x[:, 3]
+    u_q = -g["C1"] * dL - g["C2"] * dL_rate          # metres, Eq. 4.18 / Omega^2
+    Q = problem.q_ref + problem.q0 * u_q / l0
+    q1, q2 = allocate_charges(Q)
+    return {"L": l0 + dL, "dL": dL, config.angles[0]: x[:, 0], config.angles[1]: x[:, 4],
+            "Q": Q, "q1": q1, "q2": q2, "cm_offset": np.zeros(len(dL))}
+
+
+_ATTRS = {
+    "L": ("m", "separation distance"),
+    "dL": ("m", "separation error L - L_ref"),
+    "L_ref": ("m", "reference separation"),
+    "psi": ("rad", "in-plane angle psi"),
+    "theta": ("rad", "out-of-plane angle theta"),
+    "phi": ("rad", "angle phi"),
+    "Q": ("C^2", "charge product q1 q2"),
+    "q1": ("C", "charge of craft 1"),
+    "q2": ("C", "charge of craft 2"),
+    "cm_offset": ("m", "distance of the formation centre of mass from the chief"),
+    "F1": ("N", "thrust along b1"),
+    "F2": ("N", "thrust along b2"),
+    "F3": ("N", "thrust along b3"),
+}
+
+
+def simulate(scenario, *, model="both", progress=None):
+    """Simulate ``scenario`` with the nonlinear model, the linear model, or both.
+
+    Parameters
+    ----------
+    scenario : Scenario or str
+        A scenario, a built-in name or a TOML path.
+    model : {"both", "linear", "nonlinear"}
+        Which models to run.
+    progress : callable, optional
+        Called as ``progress(message)`` at each stage (the library prints nothing).
+
+    Returns
+    -------
+    xarray.Dataset
+        The output schema of PRODUCT.md (``model`` dimension when both run).
+
+    Raises
+    ------
+    ScenarioError
+        Invalid scenario or ``model``.
+    PhysicalEvent
+        Collision, non-finite state or integrator failure, with its time.
+    """
+    from .errors import ScenarioError
+    from .scenario import load_scenario
+
+    scenario = load_scenario(scenario)
+    if model not in ("both",) + MODELS:
+        raise ScenarioError("model", "expected 'both', 'linear' or 'nonlinear'", model)
+    if scenario.configuration == "freespace":
+        raise ScenarioError("configuration", "freespace scenarios are solved with "
+                            "'ctether bangbang', not simulated", scenario.configuration)
+    problem = build(scenario)
+    lin = problem.config.linear_model(problem.l0, problem.gains)
+    if not hurwitz(np.poly(lin.block(lin.coupled))):
+        warnings.warn(f"gains {problem.gains} fail the Routh-Hurwitz test: the linearised "
+                      "closed loop is not asymptotically stable", StabilityWarning,
+                      stacklevel=2)
+    runs = MODELS if model == "both" else (model,)
+    data = {}
+    for name in runs:
+        if progress:
+            progress(f"{name} model")
+        if name == "linear":
+            x0 = initial_state(problem, scenario.to_dict()["initial"])
+            data[name] = observe_linear(problem, propagate_linear(lin.A, x0, problem.tau))
+        else:
+            data[name] = observe_nonlinear(problem, propagate_scipy(problem))
+    return _dataset(scenario, problem, data)
+
+
+def _dataset(scenario, problem, data):
+    time = problem.time
+    names = list(next(iter(data.values())))
+    both = len(data) > 1
+    variables = {}
+    for var in names:
+        unit, long_name = _ATTRS[var]
+        if both:
+            values = np.stack([data[m][var] for m in data])
+            variables[var] = (("model", "time"), values, {"units": unit, "long_name": long_name})
+        else:
+            variables[var] = (("time",), next(iter(data.values()))[var],
+                              {"units": unit, "long_name": long_name})
+    variables["L_ref"] = (("time",), np.full(time.shape, problem.l0),
+                          {"units": "m", "long_name": "reference separation"})
+    coords = {"time": ("time", time, {"units": "s", "long_name": "time"})}
+    if both:
+        coords["model"] = ("model", list(data))
+    attrs = {"scenario": scenario.to_toml(), "coulomb_tether_version": __version__,
+             "configuration": scenario.configuration, "Q_ref": problem.q_ref,
+             "Q_ref_units": "C^2", "dynamics": problem.dynamics}
+    return xr.Dataset(variables, coords=coords, attrs=attrs)

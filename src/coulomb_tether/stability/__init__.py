@@ -1,0 +1,1 @@
+"""Stability analysis: characteristic polynomials, Routh-Hurwitz, root loci."""
