@@ -15,6 +15,7 @@ from ..errors import PhysicalEvent
 
 COMMAND_MODULES = [
     "core",
+    "bangbang",
     "sphere",
 ]
 
