@@ -346,3 +346,23 @@ def test_figures_draw():
     assert "deg" in ax1.get_xlabel() and "%" in ax1.get_ylabel()
     assert "lambda" in ax2.get_xlabel() and "r" in ax2.get_ylabel()
     plt.close(fig)
+
+
+# --------------------------------------------------------------------------- report
+
+
+@pytest.mark.parametrize("key", ["fig-2.4", "fig-2.6"])
+def test_report_entries_build(key):
+    import importlib
+
+    import matplotlib.pyplot as plt
+
+    from coulomb_tether.report import registry
+
+    importlib.import_module("coulomb_tether.report.entries.electrostatics")
+    sec = registry._ENTRIES[key].build(registry.Context(full=False))
+    assert sec.figures and sec.figures[0].label == key.replace("fig-", "Fig. ")
+    assert sec.rows and all(r.agrees is not False for r in sec.rows)
+    assert sec.text.startswith("<p>")
+    for f in sec.figures:
+        plt.close(f.figure)
