@@ -287,3 +287,22 @@ def test_public_functions_document_parameters_with_units():
         for p in inspect.signature(func).parameters:
             assert p in doc, f"{name}: parameter {p} undocumented"
     assert "SI units" in fs.__doc__
+
+
+def test_report_entries_build_and_agree():
+    import importlib
+
+    import matplotlib.pyplot as plt
+
+    from coulomb_tether.report.registry import _ENTRIES, Context
+
+    importlib.import_module("coulomb_tether.report.entries.freespace")
+    for key in ("fig-3.3", "fig-3.5", "fig-3.6", "fig-3.7", "fig-3.8"):
+        section = _ENTRIES[key].build(Context(full=False))
+        assert [f.label for f in section.figures] == [key.replace("fig-", "Fig. ")]
+        for row in section.rows:
+            if "unconverged" in row.quantity or "relative difference" in row.quantity or \
+                    "10^3.5" in row.dissertation:
+                assert row.agrees is True, row
+        for f in section.figures:
+            plt.close(f.figure)

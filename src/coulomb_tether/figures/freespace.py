@@ -51,8 +51,6 @@ def plot_histories(histories, var, *, ax=None, labels=None):
         ax.plot(h["time"].values / _HOUR, h[var].values, label=lab)
     ax.set_xlabel("time (h)")
     ax.set_ylabel(_HISTORY_LABELS.get(var, var))
-    if var == "voltage":
-        ax.set_yscale("symlog", linthresh=1.0)
     if labels is not None:
         ax.legend(fontsize="small")
     ax.grid(True, alpha=0.3)
