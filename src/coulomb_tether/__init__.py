@@ -9,4 +9,26 @@ The public entry points are :func:`load_scenario`, :func:`simulate` and
 
 from ._version import __version__
 
-__all__ = ["__version__"]
+_LAZY = {
+    "load_scenario": ("scenario", "load_scenario"),
+    "Scenario": ("scenario", "Scenario"),
+    "simulate": ("simulation", "simulate"),
+    "analyze": ("analysis", "analyze"),
+    "ScenarioError": ("errors", "ScenarioError"),
+    "PhysicalEvent": ("errors", "PhysicalEvent"),
+}
+
+__all__ = ["__version__", *_LAZY]
+
+
+def __getattr__(name):
+    # Lazy imports keep `import coulomb_tether` (and `ctether --help`) fast: the
+    # numerical modules pull in numba and scipy.
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        value = getattr(importlib.import_module(f"{__name__}.{module}"), attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'coulomb_tether' has no attribute {name!r}")

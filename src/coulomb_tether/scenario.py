@@ -13,38 +13,17 @@ the value and the reason.
 import copy
 import math
 import tomllib
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 from . import constants
 from .errors import ScenarioError
-
-_MISSING = object()
+from .fields import MISSING as _MISSING
+from .fields import Field, _f
 
 # ---------------------------------------------------------------------------
 # Field specifications
 # ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Field:
-    """One scenario key: its kind, default and check.
-
-    ``kind`` is one of ``"float"``, ``"int"``, ``"str"``, ``"pair"`` (two floats),
-    ``"bool"``. ``check`` is ``None``, ``"positive"``, ``"nonnegative"`` or a tuple of
-    allowed strings. ``unit`` is documentation, shown by ``ctether show``.
-    """
-
-    kind: str
-    default: object = _MISSING
-    check: object = None
-    unit: str = ""
-    doc: str = ""
-
-
-def _f(default=_MISSING, check=None, unit="", doc=""):
-    return Field("float", default, check, unit, doc)
 
 
 TOP = {
@@ -109,9 +88,11 @@ def _tables_for(configuration):
     from .configurations import get_configuration
 
     model = get_configuration(configuration)
-    tables = dict(COMMON_TABLES)
+    tables = {name: COMMON_TABLES[name] for name in ("craft", "orbit", "reference")}
     tables["control"] = model.control_fields()
     tables["initial"] = model.initial_fields()
+    tables["plasma"] = COMMON_TABLES["plasma"]
+    tables["simulation"] = COMMON_TABLES["simulation"]
     return tables, REQUIRED_TABLES
 
 

@@ -15,7 +15,7 @@ from ._version import __version__
 from .control import allocate_charges
 from .dynamics.linear import initial_state, propagate_linear
 from .dynamics.problem import build
-from .dynamics.propagate import propagate_scipy
+from .dynamics.propagate import propagate
 from .stability.routh import StabilityWarning, hurwitz
 
 MODELS = ("linear", "nonlinear")
@@ -87,7 +87,7 @@ _ATTRS = {
 }
 
 
-def simulate(scenario, *, model="both", progress=None):
+def simulate(scenario, *, model="both", engine="numba", progress=None):
     """Simulate ``scenario`` with the nonlinear model, the linear model, or both.
 
     Parameters
@@ -96,6 +96,9 @@ def simulate(scenario, *, model="both", progress=None):
         A scenario, a built-in name or a TOML path.
     model : {"both", "linear", "nonlinear"}
         Which models to run.
+    engine : {"numba", "scipy"}
+        Propagation engine of the nonlinear model (see
+        :func:`coulomb_tether.dynamics.propagate.propagate`).
     progress : callable, optional
         Called as ``progress(message)`` at each stage (the library prints nothing).
 
@@ -135,7 +138,7 @@ def simulate(scenario, *, model="both", progress=None):
             x0 = initial_state(problem, scenario.to_dict()["initial"])
             data[name] = observe_linear(problem, propagate_linear(lin.A, x0, problem.tau))
         else:
-            data[name] = observe_nonlinear(problem, propagate_scipy(problem))
+            data[name] = observe_nonlinear(problem, propagate(problem, engine=engine))
     return _dataset(scenario, problem, data)
 
 
@@ -159,5 +162,6 @@ def _dataset(scenario, problem, data):
         coords["model"] = ("model", list(data))
     attrs = {"scenario": scenario.to_toml(), "coulomb_tether_version": __version__,
              "configuration": scenario.configuration, "Q_ref": problem.q_ref,
-             "Q_ref_units": "C^2", "dynamics": problem.dynamics}
+             "Q_ref_units": "C^2", "dynamics": problem.dynamics,
+             "omega": problem.omega, "omega_units": "rad/s"}
     return xr.Dataset(variables, coords=coords, attrs=attrs)

@@ -31,7 +31,7 @@ thrusters = ()                     #: thrust components used (none: charge only)
 
 def control_fields():
     """The [control] keys of this configuration (nondimensional gains)."""
-    from ..scenario import Field
+    from ..fields import Field
 
     opt = dict(default=None)
     return {
@@ -46,7 +46,7 @@ def control_fields():
 
 def initial_fields():
     """The [initial] keys: deviations from the reference and their rates (SI)."""
-    from ..scenario import Field
+    from ..fields import Field
 
     fields = {}
     for key, unit in (("dL", "m"), ("psi", "rad"), ("theta", "rad")):
@@ -211,3 +211,14 @@ def linear_model(l_ref, g):
     return LinearModel(A0=A0, B=B, K=K, states=states, inputs=("u_Q",),
                        coupled=(0, 1, 2, 3), decoupled={"theta": (4, 5)})
 
+
+
+def steady_state_offsets(l_ref, g):
+    """Steady-state deviations for a constant reference: none (A x = 0 gives x = 0).
+
+    Returns
+    -------
+    dict
+        ``{"dL": 0.0 (m), "psi": 0.0 (rad)}``.
+    """
+    return {"dL": 0.0, "psi": 0.0}

@@ -36,7 +36,7 @@ NPARAM = 9
 
 
 @njit(cache=True)
-def _gravity_difference(x, y, z, Rn, out):
+def gravity_difference(x, y, z, Rn):
     """Differential gravity of an offset (x, y, z) from the chief, in Hill axes.
 
     g = -rho + (1 - (R/r)^3) r  with r = (Rn + x, y, z); the bracket is evaluated as
@@ -44,14 +44,12 @@ def _gravity_difference(x, y, z, Rn, out):
     """
     q = (2.0 * Rn * x + x * x + y * y + z * z) / (Rn * Rn)
     c = -math.expm1(-1.5 * math.log1p(q))
-    out[0] = -x + c * (Rn + x)
-    out[1] = -y + c * y
-    out[2] = -z + c * z
+    return -x + c * (Rn + x), -y + c * y, -z + c * z
 
 
 @njit(cache=True)
 def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
-    """Coulomb acceleration factor ``Q f(L) / L^3`` and (L, L') for r = rho1 - rho2."""
+    """Coulomb acceleration factor ``Q f(L) / L^3`` for r = rho1 - rho2 (and r')."""
     L = math.sqrt(dx * dx + dy * dy + dz * dz)
     Ld = (dx * ddx + dy * ddy + dz * ddz) / L
     Q = charge_feedback(L, Ld, p[6], 0.0, p[3], p[4], p[5])
@@ -59,40 +57,84 @@ def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
 
 
 @njit(cache=True)
+def _relative_craft(y, k, ax, ay, az, Rn, dy):
+    gx, gy, gz = gravity_difference(y[k], y[k + 1], y[k + 2], Rn)
+    dy[k] = y[k + 3]
+    dy[k + 1] = y[k + 4]
+    dy[k + 2] = y[k + 5]
+    dy[k + 3] = 2.0 * y[k + 4] + y[k] + gx + ax
+    dy[k + 4] = -2.0 * y[k + 3] + y[k + 1] + gy + ay
+    dy[k + 5] = gz + az
+
+
+@njit(cache=True)
 def rhs_relative(t, y, p, dy):
     """Encke form in the rotating Hill frame: ``dy = f(t, y)``."""
-    Rn = p[0]
-    g = np.empty(3)
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
     s = coulomb_scale(dx, dyy, dz, y[3] - y[9], y[4] - y[10], y[5] - y[11], p)
-    for k, w, sign in ((0, p[1], 1.0), (6, p[2], -1.0)):
-        _gravity_difference(y[k], y[k + 1], y[k + 2], Rn, g)
-        dy[k] = y[k + 3]
-        dy[k + 1] = y[k + 4]
-        dy[k + 2] = y[k + 5]
-        dy[k + 3] = 2.0 * y[k + 4] + y[k] + g[0] + sign * w * s * dx
-        dy[k + 4] = -2.0 * y[k + 3] + y[k + 1] + g[1] + sign * w * s * dyy
-        dy[k + 5] = g[2] + sign * w * s * dz
+    w1, w2 = p[1] * s, -p[2] * s
+    _relative_craft(y, 0, w1 * dx, w1 * dyy, w1 * dz, p[0], dy)
+    _relative_craft(y, 6, w2 * dx, w2 * dyy, w2 * dz, p[0], dy)
+
+
+@njit(cache=True)
+def _inertial_craft(y, k, ax, ay, az, mu, dy):
+    r = math.sqrt(y[k] ** 2 + y[k + 1] ** 2 + y[k + 2] ** 2)
+    a = -mu / (r * r * r)
+    dy[k] = y[k + 3]
+    dy[k + 1] = y[k + 4]
+    dy[k + 2] = y[k + 5]
+    dy[k + 3] = a * y[k] + ax
+    dy[k + 4] = a * y[k + 1] + ay
+    dy[k + 5] = a * y[k + 2] + az
 
 
 @njit(cache=True)
 def rhs_inertial(t, y, p, dy):
     """Cowell form of Eq. 4.48 in inertial axes: ``dy = f(t, y)``, mu = Rn^3."""
-    mu = p[0] ** 3
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
     s = coulomb_scale(dx, dyy, dz, y[3] - y[9], y[4] - y[10], y[5] - y[11], p)
-    for k, w, sign in ((0, p[1], 1.0), (6, p[2], -1.0)):
-        r = math.sqrt(y[k] ** 2 + y[k + 1] ** 2 + y[k + 2] ** 2)
-        a = -mu / (r * r * r)
-        dy[k] = y[k + 3]
-        dy[k + 1] = y[k + 4]
-        dy[k + 2] = y[k + 5]
-        dy[k + 3] = a * y[k] + sign * w * s * dx
-        dy[k + 4] = a * y[k + 1] + sign * w * s * dyy
-        dy[k + 5] = a * y[k + 2] + sign * w * s * dz
+    w1, w2 = p[1] * s, -p[2] * s
+    mu = p[0] ** 3
+    _inertial_craft(y, 0, w1 * dx, w1 * dyy, w1 * dz, mu, dy)
+    _inertial_craft(y, 6, w2 * dx, w2 * dyy, w2 * dz, mu, dy)
 
 
-RHS = {"relative": rhs_relative, "inertial": rhs_inertial}
+@njit(cache=True)
+def rhs_linear(t, y, p, dy):
+    """Linear model ``y' = A y`` with ``p = [n, A.ravel()]``."""
+    n = y.size
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += p[1 + i * n + j] * y[j]
+        dy[i] = acc
+
+
+#: model name -> integer code understood by :func:`rhs`
+MODELS = {"relative": 0, "inertial": 1, "linear": 2}
+
+
+@njit(cache=True)
+def rhs(model, t, y, p, dy):
+    """Right-hand side of model ``model`` (a code of :data:`MODELS`).
+
+    One compiled dispatch point instead of functions passed as arguments: numba caches
+    it on disk, so a fresh process starts without recompiling. A new model is one more
+    branch here and one entry in :data:`MODELS`.
+    """
+    if model == 0:
+        rhs_relative(t, y, p, dy)
+    elif model == 1:
+        rhs_inertial(t, y, p, dy)
+    else:
+        rhs_linear(t, y, p, dy)
+
+
+def linear_params(A):
+    """Parameter vector of :func:`rhs_linear` for the state matrix ``A``."""
+    A = np.asarray(A, dtype=float)
+    return np.concatenate([[A.shape[0]], A.ravel()])
 
 
 def to_inertial(tau, y, Rn):

@@ -1,7 +1,10 @@
-"""Exact propagation of the linearised models (matrix exponential)."""
+"""Propagation of the linearised models: the compiled engine, or the matrix exponential."""
 
 import numpy as np
 from scipy.linalg import expm
+
+from . import engine as _engine
+from .equations import MODELS, linear_params
 
 
 def initial_state(problem, initial):
@@ -12,8 +15,8 @@ def initial_state(problem, initial):
                      initial["dL_rate"] / w, initial[a2], initial[f"{a2}_rate"] / w])
 
 
-def propagate_linear(A, x0, tau):
-    """``x(tau_k) = expm(A tau_k) x0`` for uniformly spaced ``tau`` (exact, no drift).
+def propagate_linear(A, x0, tau, *, method="engine", rtol=1e-12, atol=1e-14):
+    """Solve ``x' = A x`` from ``x(tau[0]) = x0``, sampled at ``tau``.
 
     Parameters
     ----------
@@ -21,11 +24,36 @@ def propagate_linear(A, x0, tau):
         State matrix in nondimensional time.
     x0 : numpy.ndarray (n,)
     tau : numpy.ndarray (k,)
-        Sample times tau = Omega t, starting at 0.
+        Increasing sample times, tau = Omega t.
+    method : {"engine", "expm"}
+        ``"engine"``: the same compiled DOP853 engine as the nonlinear model;
+        ``"expm"``: the transition matrix ``expm(A dtau)`` applied step by step
+        (uniform ``tau`` only), exact to rounding, used as the independent check.
+    rtol, atol : float
+        Engine tolerances.
 
     Returns
     -------
     numpy.ndarray (k, n)
     """
     tau = np.asarray(tau, dtype=float)
-    return np.einsum("kij,j->ki", expm(A[None, :, :] * tau[:, None, None]), x0)
+    x0 = np.asarray(x0, dtype=float)
+    if method == "expm":
+        steps = np.diff(tau)
+        if steps.size and not np.allclose(steps, steps[0], rtol=1e-12, atol=0):
+            raise ValueError("method='expm' needs uniformly spaced tau")
+        out = np.empty((tau.size, x0.size))
+        out[0] = x0
+        if steps.size:
+            phi = expm(A * steps[0])
+            for k in range(1, tau.size):
+                out[k] = phi @ out[k - 1]
+        return out
+    if method != "engine":
+        raise ValueError(f"method = {method!r}: expected 'engine' or 'expm'")
+    out = np.empty((tau.size, x0.size))
+    status, t_stop, _ = _engine.integrate(MODELS["linear"], x0, linear_params(A), tau,
+                                          rtol, atol, 0.0, 10_000_000, out)
+    if status != 0:
+        raise RuntimeError(f"linear model: {_engine.STATUS[int(status)]} at tau = {t_stop}")
+    return out

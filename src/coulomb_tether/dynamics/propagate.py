@@ -9,7 +9,65 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import CollisionError, IntegrationError, NonFiniteStateError
-from .equations import RHS, to_inertial, to_relative
+from . import engine as _engine
+from .equations import MODELS, rhs, to_inertial, to_relative
+
+ENGINES = ("numba", "scipy")
+MAX_STEPS = 10_000_000
+
+
+def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
+    """Integrate the nonlinear model of ``problem``; states at ``problem.tau``.
+
+    Parameters
+    ----------
+    problem : coulomb_tether.dynamics.problem.Problem
+    engine : {"numba", "scipy"}
+        ``"numba"``: the compiled DOP853 engine (:mod:`coulomb_tether.dynamics.engine`);
+        ``"scipy"``: :func:`scipy.integrate.solve_ivp` with the same method, kept as an
+        independent reference.
+    rtol, atol : float, optional
+        Override the problem's tolerances (nondimensional state).
+    dynamics : {"relative", "inertial"}, optional
+        Override the formulation.
+
+    Returns
+    -------
+    numpy.ndarray (samples, 12)
+        Relative-form states ``[rho1, rho1', rho2, rho2']`` in units of L0 and tau.
+
+    Raises
+    ------
+    PhysicalEvent
+        Collision, non-finite state or integrator failure, with the time (s).
+    """
+    if engine == "scipy":
+        return propagate_scipy(problem, rtol=rtol, atol=atol, dynamics=dynamics)
+    if engine != "numba":
+        raise ValueError(f"engine = {engine!r}: expected one of {ENGINES}")
+    dynamics = dynamics or problem.dynamics
+    rtol = problem.rtol if rtol is None else rtol
+    atol = problem.atol if atol is None else atol
+    y0 = problem.y0 if dynamics == "relative" else to_inertial(0.0, problem.y0, problem.rn)
+    contact = (problem.radii[0] + problem.radii[1]) / problem.l0
+    out = np.empty((problem.tau.size, 12))
+    status, t_stop, _ = _engine.integrate(MODELS[dynamics], y0, problem.p, problem.tau,
+                                          rtol, atol, contact, MAX_STEPS, out)
+    raise_status(status, t_stop / problem.omega, contact * problem.l0)
+    if dynamics == "inertial":
+        out = to_relative(problem.tau, out, problem.rn)
+    return out
+
+
+def raise_status(status, t_stop, contact_m):
+    """Raise the :class:`PhysicalEvent` of an engine status code (0 returns)."""
+    if status == 0:
+        return
+    if status == 1:
+        raise CollisionError(t_stop, f"separation fell to r1 + r2 = {contact_m:g} m")
+    if status == 2:
+        raise NonFiniteStateError(t_stop, "the state became NaN or infinite")
+    raise IntegrationError(t_stop, _engine.STATUS[int(status)])
 
 
 def propagate_scipy(problem, *, rtol=None, atol=None, dynamics=None, method="DOP853"):
@@ -34,14 +92,14 @@ def propagate_scipy(problem, *, rtol=None, atol=None, dynamics=None, method="DOP
     dynamics = dynamics or problem.dynamics
     rtol = problem.rtol if rtol is None else rtol
     atol = problem.atol if atol is None else atol
-    rhs = RHS[dynamics]
+    model = MODELS[dynamics]
     p = problem.p
     y0 = problem.y0 if dynamics == "relative" else to_inertial(0.0, problem.y0, problem.rn)
     contact = (problem.radii[0] + problem.radii[1]) / problem.l0
 
     def fun(t, y):
         dy = np.empty(12)
-        rhs(t, y, p, dy)
+        rhs(model, t, y, p, dy)
         return dy
 
     def collision(t, y):

@@ -27,8 +27,24 @@ def char_poly(config, l_ref, gains, block="coupled"):
     """
     model = config.linear_model(l_ref, gains)
     idx = model.coupled if block == "coupled" else model.decoupled[block]
-    coeffs = np.real(np.poly(model.block(idx)))
-    coeffs[np.abs(coeffs) < 1e-13 * np.abs(coeffs).max()] = 0.0
+    return faddeev_leverrier(model.block(idx))
+
+
+def faddeev_leverrier(A):
+    """Coefficients of ``det(s I - A)``, highest power first (Faddeev-LeVerrier).
+
+    Works on the matrix entries directly (no eigenvalues), so integer-valued
+    polynomials such as Eq. 4.44 come out exact for the small matrices used here.
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    coeffs = np.zeros(n + 1)
+    coeffs[0] = 1.0
+    M = np.zeros_like(A)
+    eye = np.eye(n)
+    for k in range(1, n + 1):
+        M = A @ M + coeffs[k - 1] * eye
+        coeffs[k] = -np.trace(A @ M) / k
     return coeffs
 
 

@@ -1,0 +1,197 @@
+"""Core subcommands: scenarios, show, simulate, analyze, reproduce."""
+
+import json
+import sys
+import time
+import tomllib
+import warnings
+
+from ..errors import ScenarioError
+
+
+def register(sub):
+    p = sub.add_parser("scenarios", help="list the built-in scenarios",
+                       description="List the built-in scenarios with a one-line description.")
+    p.set_defaults(func=cmd_scenarios)
+
+    p = sub.add_parser("show", help="print a built-in scenario as TOML",
+                       description="Print a built-in scenario as TOML, ready to copy and edit.")
+    p.add_argument("name", help="built-in scenario name (see 'ctether scenarios')")
+    p.add_argument("--resolved", action="store_true",
+                   help="print every key, defaults included, with units")
+    p.set_defaults(func=cmd_show)
+
+    p = sub.add_parser(
+        "simulate", help="simulate a scenario (linear and/or nonlinear)",
+        description="Simulate a scenario with the nonlinear model (Encke relative form by "
+        "default) and the linearised model, print a summary, and optionally write the "
+        "dataset (NetCDF) and a figure.")
+    _scenario_args(p)
+    p.add_argument("--model", choices=("both", "linear", "nonlinear"), default="both",
+                   help="which models to run (default: both)")
+    p.add_argument("--engine", choices=("numba", "scipy"), default="numba",
+                   help="nonlinear propagation engine (default: numba DOP853)")
+    p.add_argument("--out", metavar="FILE.nc", help="write the dataset as NetCDF")
+    p.add_argument("--plot", metavar="FILE.png", help="write a figure of the time histories")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser(
+        "analyze", help="linear analysis: Q_ref, characteristic polynomial, stability",
+        description="Equilibrium charge, closed-loop characteristic polynomial, "
+        "eigenvalues (units of Omega), Routh-Hurwitz verdict, steady-state offsets.")
+    _scenario_args(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser(
+        "reproduce", help="build the reproduction report (index.html)",
+        description="Regenerate the dissertation's figures and quoted numbers into a "
+        "self-contained HTML page, DIR/index.html.")
+    p.add_argument("--out", metavar="DIR", default="report",
+                   help="output folder (default: ./report)")
+    p.add_argument("--full", action="store_true",
+                   help="use the dissertation's full resolution (slower)")
+    p.add_argument("--only", metavar="KEY", action="append",
+                   help="build only the entries whose key starts with KEY (repeatable)")
+    p.set_defaults(func=cmd_reproduce)
+
+
+def _scenario_args(p):
+    p.add_argument("scenario", metavar="NAME|FILE.toml",
+                   help="built-in scenario name or path of a scenario TOML file")
+    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
+                   help="override a dotted key with a TOML value, e.g. "
+                   "--set craft.mass=[100.0,400.0] (repeatable)")
+
+
+def _load(args):
+    from ..scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    changes = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ScenarioError("--set", "expected KEY=VALUE", item)
+        try:
+            changes[key.strip()] = tomllib.loads(f"v = {value.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            raise ScenarioError(key.strip(), "not a TOML value (quote strings: "
+                                "--set simulation.dynamics='\"inertial\"')", value) from None
+    return scenario.replace(changes) if changes else scenario
+
+
+def _print_warnings(caught):
+    for w in caught:
+        print(f"ctether: warning: {w.message}", file=sys.stderr)
+
+
+def cmd_scenarios(args):
+    from ..scenario import builtin_names, builtin_text
+
+    names = builtin_names()
+    width = max(len(n) for n in names)
+    for name in names:
+        title = tomllib.loads(builtin_text(name)).get("title", "")
+        print(f"{name:<{width}}  {title}")
+    return 0
+
+
+def cmd_show(args):
+    from ..scenario import builtin_text, load_scenario
+
+    if args.resolved:
+        print(load_scenario(args.name).to_toml(), end="")
+    else:
+        text = builtin_text(args.name)
+        load_scenario(args.name)  # validate before showing
+        print(text, end="")
+    return 0
+
+
+def cmd_simulate(args):
+    import numpy as np
+
+    from .. import io
+    from ..simulation import simulate
+
+    scenario = _load(args)
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ds = simulate(scenario, model=args.model, engine=args.engine)
+    elapsed = time.perf_counter() - t0
+    _print_warnings(caught)
+    angles = [v for v in ("psi", "theta", "phi") if v in ds]
+    models = list(ds["model"].values) if "model" in ds.dims else [args.model]
+    duration = float(ds["time"][-1])
+    print(f"{scenario.name}: {scenario.configuration} tether, L_ref = "
+          f"{scenario.reference.L0:g} m, {duration / 86400:g} days, {ds.sizes['time']} "
+          f"samples ({elapsed:.2f} s)")
+    print(f"  Q_ref = {ds.attrs['Q_ref']:.6g} C^2")
+    tail = ds.time >= 0.9 * duration
+    for m in models:
+        sel = ds.sel(model=m) if "model" in ds.dims else ds
+        parts = [f"dL = {float(sel.dL[-1]):+.4g} m"]
+        parts += [f"{a} = {float(sel[a][-1]):+.4g} rad" for a in angles]
+        parts.append(f"q1 = {float(sel.q1[-1]) * 1e6:.5g} uC")
+        resid = float(np.abs(sel.dL.where(tail, drop=True)).max())
+        print(f"  {m:>9} final: " + ", ".join(parts) + f"; max|dL| over last 10 %: {resid:.3g} m")
+    if args.out:
+        io.write_dataset(ds, args.out)
+        print(f"  wrote {args.out}")
+    if args.plot:
+        from ..figures.timeseries import time_histories
+
+        fig = time_histories(ds, ["dL", *angles, "q1"], title=scenario.title)
+        io.write_figure(fig, args.plot)
+        print(f"  wrote {args.plot}")
+    return 0
+
+
+def cmd_analyze(args):
+    from ..analysis import analyze
+
+    scenario = _load(args)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = analyze(scenario)
+    _print_warnings(caught)
+    d = result.to_dict()
+    if args.json:
+        print(json.dumps(d, indent=2))
+        return 0
+    print(f"{scenario.name}: {d['configuration']} configuration")
+    print(f"  Q_ref (controller)  = {d['Q_ref']:.6e} C^2")
+    print(f"  Q_ref linearised    = {d['Q_ref_linearized']:.6e} C^2")
+    print(f"  Q_ref exact         = {d['Q_ref_exact']:.6e} C^2")
+    print("  gains (nondim.)     = " + ", ".join(f"{k}~ = {v:.6g}" for k, v in d["gains"].items()))
+    print("  char. polynomial    = " + _poly_text(d["char_poly"]))
+    print("  eigenvalues [Omega] = " + ", ".join(f"{re:+.4f}{im:+.4f}j" for re, im in d["eigenvalues"]))
+    print(f"  Routh-Hurwitz       : {'stable' if d['hurwitz'] else 'NOT stable'}")
+    for mode, v in d["decoupled"].items():
+        print(f"  decoupled {mode:<9} : " + _poly_text(v["char_poly"]))
+    if d["steady_state_offsets"]:
+        print("  steady-state offsets: " + ", ".join(
+            f"{k} = {v:.4g}" for k, v in d["steady_state_offsets"].items()))
+    return 0
+
+
+def _poly_text(coeffs):
+    n = len(coeffs) - 1
+    terms = []
+    for k, c in enumerate(coeffs):
+        p = n - k
+        if c == 0:
+            continue
+        var = "" if p == 0 else ("l" if p == 1 else f"l^{p}")
+        terms.append(f"{c:+.6g}{' ' + var if var else ''}")
+    return " ".join(terms)
+
+
+def cmd_reproduce(args):
+    from ..report.build import build_report
+
+    path = build_report(args.out, full=args.full, only=args.only, progress=True)
+    print(f"wrote {path}")
+    return 0

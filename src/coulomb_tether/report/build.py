@@ -1,0 +1,158 @@
+"""Build the reproduction report: one self-contained ``index.html``.
+
+Figures are embedded as base64 PNG, so the page opens anywhere with no other files.
+An entry that fails is shown as failed (with its error) rather than hidden, and makes
+:func:`build_report` raise :class:`ReportError` after the page is written.
+"""
+
+import base64
+import html
+import io as _io
+import time
+import traceback
+from pathlib import Path
+
+from .._version import __version__
+from ..io import write_text
+from .registry import Context, entries
+
+
+class ReportError(RuntimeError):
+    """One or more report entries failed; the page was still written."""
+
+
+def _png(fig):
+    buf = _io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def _agree(value):
+    if value is True:
+        return '<td class="ok">yes</td>'
+    if value is False:
+        return '<td class="bad">no</td>'
+    return '<td class="na">see note</td>'
+
+
+def _rows_html(rows):
+    out = []
+    for r in rows:
+        out.append(
+            f"<tr><td>{html.escape(r.quantity)}</td><td>{html.escape(r.dissertation)}</td>"
+            f"<td>{html.escape(r.computed)}</td>{_agree(r.agrees)}"
+            f"<td>{html.escape(r.note)}</td></tr>")
+    return "\n".join(out)
+
+
+_TABLE_HEAD = ("<table class='numbers'><thead><tr><th>quantity</th><th>dissertation</th>"
+               "<th>computed</th><th>agreement</th><th>note</th></tr></thead><tbody>")
+
+_CSS = """
+body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em;
+       color: #222; line-height: 1.45; }
+h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2em; }
+table.numbers { border-collapse: collapse; width: 100%; font-size: .9em; }
+table.numbers td, table.numbers th { border: 1px solid #ddd; padding: .3em .5em; text-align: left; }
+td.ok { background: #e6f5e6; } td.bad { background: #fbe3e3; } td.na { background: #f3f3f3; }
+figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
+figcaption { font-size: .9em; color: #444; }
+.warning { background: #fff4d6; border-left: 4px solid #e0a800; padding: .4em .8em; }
+.failed { background: #fbe3e3; border-left: 4px solid #c00; padding: .4em .8em; white-space: pre-wrap; }
+.meta { color: #666; font-size: .85em; }
+"""
+
+
+def build_report(out_dir, *, full=False, only=None, progress=False):
+    """Build every registered entry and write ``out_dir/index.html`` atomically.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+        Output folder (created if missing).
+    full : bool
+        Dissertation resolution instead of the fast default.
+    only : list of str, optional
+        Build only entries whose key starts with one of these prefixes.
+    progress : bool
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    pathlib.Path
+        The written ``index.html``.
+
+    Raises
+    ------
+    ReportError
+        If any entry failed (the page, showing the failure, is written first).
+    """
+    ctx = Context(full=full)
+    todo = [e for e in entries() if not only or any(e.key.startswith(p) for p in only)]
+    if not todo:
+        raise ValueError(f"--only {only}: no report entry matches")
+    sections, all_rows, failures = [], [], []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(todo), desc="report", unit="entry")
+    for e in todo:
+        if bar is not None:
+            bar.set_postfix_str(e.key)
+        t0 = time.perf_counter()
+        try:
+            sec = e.build(ctx)
+            err = None
+        except Exception:  # an entry's failure is reported, not hidden
+            sec, err = None, traceback.format_exc()
+            failures.append(e.key)
+        sections.append((e, sec, err, time.perf_counter() - t0))
+        if sec is not None:
+            all_rows.extend(sec.rows)
+        if bar is not None:
+            bar.update()
+    if bar is not None:
+        bar.close()
+    page = _page(sections, all_rows, ctx)
+    path = Path(out_dir) / "index.html"
+    write_text(path, page)
+    if failures:
+        raise ReportError(f"report entries failed: {', '.join(failures)} (see {path})")
+    return path
+
+
+def _page(sections, rows, ctx):
+    n_ok = sum(r.agrees is True for r in rows)
+    n_bad = sum(r.agrees is False for r in rows)
+    parts = [
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+        "<title>coulomb-tether reproduction report</title>",
+        f"<style>{_CSS}</style></head><body>",
+        "<h1>Two-craft Coulomb tether formations: reproduction report</h1>",
+        f"<p class='meta'>coulomb-tether {__version__}; resolution: "
+        f"{'full (dissertation)' if ctx.full else 'default (fast)'}; generated "
+        f"{time.strftime('%Y-%m-%d %H:%M:%S %Z')}.</p>",
+        f"<h2 id='numbers'>Numbers: dissertation vs computed</h2>"
+        f"<p>{n_ok} agree, {n_bad} disagree, {len(rows) - n_ok - n_bad} qualitative.</p>",
+        _TABLE_HEAD, _rows_html(rows), "</tbody></table>",
+    ]
+    for e, sec, err, seconds in sections:
+        parts.append(f"<h2 id='{html.escape(e.key)}'>{html.escape(e.title)}</h2>")
+        parts.append(f"<p class='meta'>chapter {e.chapter}; built in {seconds:.1f} s</p>")
+        if err is not None:
+            parts.append(f"<div class='failed'>This entry failed:\n{html.escape(err)}</div>")
+            continue
+        for w in sec.warnings:
+            parts.append(f"<p class='warning'>{html.escape(w)}</p>")
+        if sec.text:
+            parts.append(sec.text)
+        for f in sec.figures:
+            parts.append(
+                f"<figure><img alt='{html.escape(f.label)}' src='data:image/png;base64,"
+                f"{_png(f.figure)}'><figcaption><b>{html.escape(f.label)}.</b> "
+                f"{html.escape(f.caption)}</figcaption></figure>")
+        if sec.rows:
+            parts += [_TABLE_HEAD, _rows_html(sec.rows), "</tbody></table>"]
+    parts.append("</body></html>")
+    return "\n".join(parts)
