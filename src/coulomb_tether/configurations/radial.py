@@ -35,8 +35,8 @@ def control_fields():
 
     opt = dict(default=None)
     return {
-        "C1": Field("float", check="positive", doc="stiffness gain C1~ = C1/Omega^2 (Eq. 4.18)", **opt),
-        "C2": Field("float", check="positive", doc="damping gain C2~ = C2/Omega (Eq. 4.18)", **opt),
+        "C1": Field("float", doc="stiffness gain C1~ = C1/Omega^2 (Eq. 4.18)", **opt),
+        "C2": Field("float", doc="damping gain C2~ = C2/Omega (Eq. 4.18)", **opt),
         "n": Field("float", check="positive", doc="gain design C1~ = n (Eq. 4.46)", **opt),
         "alpha": Field("float", check="positive", doc="gain design C2~ = alpha sqrt(n - 9) (Eq. 4.47)", **opt),
         "reference_charge": Field("str", default="linearized", check=("linearized", "exact"),
@@ -127,6 +127,15 @@ def q_ref_exact(m1, m2, l_ref, omega, mu=constants.MU_EARTH, k_c=constants.K_C):
     with r1 = R + m2 L / M, r2 = R - m1 L / M. Solved in 50-digit decimal arithmetic,
     since the result is a small difference of large terms.
 
+    Parameters
+    ----------
+    m1, m2 : float, kg
+    l_ref : float, m
+    omega : float, rad/s
+        Chief orbit rate (fixes R).
+    mu : float, m^3/s^2
+    k_c : float, N m^2/C^2
+
     Returns
     -------
     float, C^2
@@ -148,7 +157,13 @@ def q_ref_exact(m1, m2, l_ref, omega, mu=constants.MU_EARTH, k_c=constants.K_C):
 # ---------------------------------------------------------------------------
 
 def dcm(psi, theta):
-    """Direction cosine matrix [BO] of Eq. 4.9 (rows: b1, b2, b3 in O components)."""
+    """Direction cosine matrix [BO] of Eq. 4.9 (rows: b1, b2, b3 in O components).
+
+    Parameters
+    ----------
+    psi, theta : float, rad
+        3-2-1 Euler angles of the tether body frame relative to the Hill frame.
+    """
     cp, sp, ct, st = math.cos(psi), math.sin(psi), math.cos(theta), math.sin(theta)
     return np.array([[ct * cp, ct * sp, -st],
                      [-sp, cp, 0.0],
@@ -187,6 +202,16 @@ def angles_from_vector(r):
 
 def linear_entries(l_ref, g):
     """Entries of (A0, B, K) as nested lists; works with floats or sympy symbols.
+
+    Parameters
+    ----------
+    l_ref : float, m
+        Reference separation (or a sympy symbol).
+    g : dict
+        ``{"C1": C1~, "C2": C2~}`` (floats or sympy symbols).
+
+    Notes
+    -----
 
     States (psi, psi', dL, dL', theta, theta'), tau = Omega t (Eq. 4.43):
 

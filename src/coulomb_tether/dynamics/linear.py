@@ -8,7 +8,15 @@ from .equations import MODELS, linear_params
 
 
 def initial_state(problem, initial):
-    """Linear-model state (a1, a1', dL, dL', a2, a2') from [initial] (SI) values."""
+    """Linear-model state (a1, a1', dL, dL', a2, a2') from [initial] (SI) values.
+
+    Parameters
+    ----------
+    problem : coulomb_tether.dynamics.problem.Problem
+        Gives the configuration's angle names and Omega (rates become per tau).
+    initial : dict
+        The resolved [initial] table: deviations (m, rad) and rates (m/s, rad/s).
+    """
     a1, a2 = problem.config.angles
     w = problem.omega
     return np.array([initial[a1], initial[f"{a1}_rate"] / w, initial["dL"],

@@ -60,7 +60,17 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
 
 
 def raise_status(status, t_stop, contact_m):
-    """Raise the :class:`PhysicalEvent` of an engine status code (0 returns)."""
+    """Raise the :class:`PhysicalEvent` of an engine status code (0 returns).
+
+    Parameters
+    ----------
+    status : int
+        Engine status (:data:`coulomb_tether.dynamics.engine.STATUS`).
+    t_stop : float, s
+        Time at which the run stopped.
+    contact_m : float, m
+        Collision distance r1 + r2, quoted in the message.
+    """
     if status == 0:
         return
     if status == 1:

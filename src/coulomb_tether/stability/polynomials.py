@@ -71,5 +71,13 @@ def char_poly_symbolic(config, block="coupled"):
 
 
 def eigenvalues(config, l_ref, gains):
-    """Closed-loop eigenvalues of the full linear model (units of Omega)."""
+    """Closed-loop eigenvalues of the full linear model (units of Omega).
+
+    Parameters
+    ----------
+    config : configuration module
+    l_ref : float, m
+    gains : dict
+        Nondimensional gains.
+    """
     return np.linalg.eigvals(config.linear_model(l_ref, gains).A)

@@ -1,0 +1,78 @@
+"""The ctether command line: core subcommands."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import xarray as xr
+
+from coulomb_tether import load_scenario
+
+
+def test_help_lists_commands(run_cli):
+    code, out, _ = run_cli("--help")
+    assert code == 0
+    for cmd in ("scenarios", "show", "simulate", "analyze", "reproduce"):
+        assert cmd in out
+    for cmd in ("scenarios", "show", "simulate", "analyze", "reproduce"):
+        code, out, _ = run_cli(cmd, "--help")
+        assert code == 0 and "usage" in out
+
+
+def test_scenarios_and_show(run_cli, tmp_path):
+    code, out, _ = run_cli("scenarios")
+    assert code == 0 and "radial-regulation" in out and "Table 4.1" in out
+    code, out, _ = run_cli("show", "radial-regulation")
+    assert code == 0
+    path = tmp_path / "copy.toml"
+    path.write_text(out)
+    assert load_scenario(path) == load_scenario("radial-regulation")
+    code, out, err = run_cli("show", "nope")
+    assert code == 2 and "nope" in err
+
+
+def test_simulate_writes_dataset_and_plot(run_cli, tmp_path):
+    nc, png = tmp_path / "r.nc", tmp_path / "r.png"
+    code, out, err = run_cli("simulate", "radial-regulation", "--out", str(nc),
+                             "--plot", str(png))
+    assert code == 0, err
+    assert "nonlinear final" in out and "linear final" in out
+    ds = xr.open_dataset(nc)
+    assert set(ds["model"].values) == {"linear", "nonlinear"}
+    assert "radial-regulation" in ds.attrs["scenario"]
+    assert ds.attrs["coulomb_tether_version"]
+    ds.close()
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_simulate_physical_event_exit_3(run_cli, tmp_path):
+    nc = tmp_path / "c.nc"
+    code, _, err = run_cli("simulate", "radial-regulation", "--set", "initial.dL_rate=-1.0",
+                           "--model", "nonlinear", "--out", str(nc))
+    assert code == 3 and "collision at t =" in err and not nc.exists()
+
+
+def test_analyze_json_contract(run_cli):
+    code, out, _ = run_cli("analyze", "radial-regulation", "--json")
+    assert code == 0
+    d = json.loads(out)
+    for key in ("configuration", "Q_ref", "char_poly", "eigenvalues", "hurwitz"):
+        assert key in d
+    assert d["configuration"] == "radial" and d["hurwitz"] is True
+    assert d["Q_ref"] * 1e12 == __import__("pytest").approx(-2.07911, abs=5e-6)
+    assert np.allclose(d["char_poly"], [1, 2.28 * 3**0.5, 10, 3 * 2.28 * 3**0.5, 9])
+    roots = np.array([complex(a, b) for a, b in d["eigenvalues"]])
+    assert np.allclose(np.sort_complex(roots), np.sort_complex(np.roots(d["char_poly"])))
+
+
+def test_analyze_unstable_gains_warns(run_cli):
+    code, out, err = run_cli("analyze", "radial-regulation", "--set", "control.C2=-1.0")
+    assert code == 0 and "NOT stable" in out and "warning" in err
+
+
+def test_console_script_runs():
+    # the installed entry point, in a fresh process (exit code and one-line error)
+    r = subprocess.run([sys.executable, "-m", "coulomb_tether.cli", "simulate", "nope"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1

@@ -1,0 +1,107 @@
+"""The radial configuration model: Q_ref, kinematics, and linear = Jacobian of nonlinear."""
+
+import numpy as np
+import pytest
+
+from coulomb_tether import constants
+from coulomb_tether.configurations import along_track, orbit_normal, radial
+from coulomb_tether.configurations.base import (cartesian_from_spherical,
+                                                second_derivative_from_cartesian)
+from coulomb_tether.dynamics.equations import rhs_relative
+from coulomb_tether.dynamics.problem import build
+
+OMEGA = constants.OMEGA_GEO
+
+
+def test_q_ref_table_41():
+    # Table 4.1: -2.07911 uC^2
+    assert radial.q_ref(150.0, 150.0, 25.0, OMEGA) * 1e12 == pytest.approx(-2.07911, abs=5e-6)
+
+
+def test_q_ref_other_configurations_table_52():
+    assert along_track.q_ref(150.0, 150.0, 25.0, OMEGA) == 0.0
+    # Table 5.2 (unit per ERRATA): 0.69304 uC^2
+    assert orbit_normal.q_ref(150.0, 150.0, 25.0, OMEGA) * 1e12 == pytest.approx(0.69304, abs=5e-6)
+
+
+@pytest.mark.parametrize("m1, m2, L", [(100.0, 400.0, 25.0), (10.0, 1000.0, 40.0),
+                                       (150.0, 50.0, 12.0)])
+def test_q_ref_unequal_masses_closed_form(m1, m2, L):
+    mu_red = m1 * m2 / (m1 + m2)
+    expected = -3 * OMEGA**2 * L**3 * mu_red / constants.K_C        # Eq. 4.7
+    assert radial.q_ref(m1, m2, L, OMEGA) == pytest.approx(expected, rel=1e-14)
+    assert orbit_normal.q_ref(m1, m2, L, OMEGA) == pytest.approx(-expected / 3, rel=1e-14)
+
+
+def test_q_ref_exact_is_an_equilibrium_of_each_craft():
+    # independent check: both craft circular at the common rate w with Q_exact
+    m1, m2, L = 100.0, 400.0, 25.0
+    mu = constants.MU_EARTH
+    Q = radial.q_ref_exact(m1, m2, L, OMEGA, mu)
+    R = constants.chief_radius(OMEGA)
+    r1, r2 = R + m2 * L / (m1 + m2), R - m1 * L / (m1 + m2)
+    kc = constants.K_C
+    # from craft 1: w^2 = (mu/r1^2 - kc Q / (m1 L^2)) / r1 ; same w from craft 2
+    w1 = (mu / r1**2 - kc * Q / (m1 * L**2)) / r1
+    w2 = (mu / r2**2 + kc * Q / (m2 * L**2)) / r2
+    assert w1 == pytest.approx(w2, rel=1e-13)
+    lin = radial.q_ref(m1, m2, L, OMEGA)
+    # unequal masses: the correction is first order in L/R
+    assert abs(Q / lin - 1) < 10 * L / R
+    assert Q != lin
+
+
+def test_kinematics_round_trip():
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        L, psi, theta = rng.uniform(1, 50), rng.uniform(-3, 3), rng.uniform(-1.5, 1.5)
+        r, _ = cartesian_from_spherical(radial, np.array([L, psi, theta]), np.zeros(3))
+        back = radial.angles_from_vector(r)
+        assert np.allclose(back, (L, psi, theta), rtol=1e-13, atol=1e-13)
+        # the DCM of Eq. 4.9 maps r onto b1
+        assert np.allclose(radial.dcm(psi, theta) @ r, [L, 0, 0], atol=1e-12)
+
+
+def _spherical_rhs(problem, x):
+    """Nonlinear relative dynamics in the linear model's states (a1, a1', dL, dL', a2, a2').
+
+    Independent of the linear model: exact kinematics to Cartesian offsets of both
+    craft, the Encke right-hand side of the simulation, and back.
+    """
+    cfg, l0 = problem.config, problem.l0
+    m1, m2 = problem.masses
+    M = m1 + m2
+    q = np.array([l0 + x[2], x[0], x[4]])
+    qd = np.array([x[3], x[1], x[5]])
+    r, rd = cartesian_from_spherical(cfg, q, qd)
+    y = np.concatenate([m2 / M * r, m2 / M * rd, -m1 / M * r, -m1 / M * rd]) / l0
+    dy = np.empty(12)
+    rhs_relative(0.0, y, problem.p, dy)
+    rdd = (dy[3:6] - dy[9:12]) * l0
+    qdd = second_derivative_from_cartesian(cfg, q, qd, rdd)
+    return np.array([x[1], qdd[1], x[3], qdd[0], x[5], qdd[2]])
+
+
+@pytest.mark.parametrize("masses", [(150.0, 150.0), (100.0, 400.0)])
+@pytest.mark.parametrize("cw_limit", [False, True])
+def test_linear_A_is_jacobian_of_nonlinear(table41, masses, cw_limit):
+    scn = table41.replace({"craft.mass": list(masses), "control.C1": 11.0, "control.C2": 2.5})
+    problem = build(scn)
+    if cw_limit:  # chief radius -> infinity: gravity exactly linear (CW)
+        problem.p[0] = 1e10
+    A = problem.config.linear_model(problem.l0, problem.gains).A
+    x0 = np.zeros(6)
+    J = np.empty((6, 6))
+    for j in range(6):
+        h = 1e-6 * (problem.l0 if j in (2, 3) else 1.0)
+        e = np.zeros(6)
+        e[j] = h
+        J[:, j] = (_spherical_rhs(problem, x0 + e) - _spherical_rhs(problem, x0 - e)) / (2 * h)
+    tol = 1e-6 if cw_limit else 1e-4
+    assert np.allclose(J, A, atol=tol * np.abs(A).max(), rtol=0)
+    # at the reference Q_ref balances gravity up to the second-order tidal term
+    # 3 (m2 - m1)/M x^2 / R, which vanishes for equal masses and in the CW limit
+    m1, m2 = masses
+    x1 = m2 / (m1 + m2)
+    tidal = 3 * abs(m2 - m1) / (m1 + m2) * x1**2 / problem.p[0] * problem.l0 * 2
+    assert np.abs(_spherical_rhs(problem, x0)).max() <= max(tidal, 1e-10)

@@ -1,0 +1,168 @@
+"""Nonlinear and linear simulation of the radial tether (Table 4.1, Fig. 4.5)."""
+
+import warnings
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from coulomb_tether import PhysicalEvent, simulate
+from coulomb_tether.dynamics.linear import initial_state, propagate_linear
+from coulomb_tether.dynamics.problem import build
+from coulomb_tether.dynamics.propagate import propagate
+from coulomb_tether.errors import CollisionError
+from coulomb_tether.simulation import observe_nonlinear
+from coulomb_tether.stability.routh import StabilityWarning
+
+
+@pytest.fixture(scope="module")
+def fig45(table41):
+    return simulate(table41)
+
+
+def test_dataset_schema(fig45, table41):
+    ds = fig45
+    assert list(ds["model"].values) == ["linear", "nonlinear"]
+    assert ds.sizes["time"] == 2001
+    assert float(ds.time[-1]) == pytest.approx(3 * 86400.0)
+    units = {"L": "m", "dL": "m", "L_ref": "m", "psi": "rad", "theta": "rad",
+             "q1": "C", "q2": "C", "Q": "C^2", "time": "s"}
+    for var, unit in units.items():
+        assert ds[var].attrs["units"] == unit
+    assert ds.attrs["scenario"] == table41.to_toml()
+    assert ds.attrs["coulomb_tether_version"]
+    # q1 q2 = Q exactly as allocated (ERRATA: q2 = sign(Q) q1)
+    assert np.allclose(ds.q1 * ds.q2, ds.Q, rtol=1e-14)
+
+
+def test_table_41_behaviour(fig45, table41):
+    nl = fig45.sel(model="nonlinear")
+    lin = fig45.sel(model="linear")
+    t = fig45.time.values
+    omega = table41.orbit.omega
+    last = t >= t[-1] - 86400
+    # dL and psi decay in the linear model ...
+    assert np.abs(lin.dL.values[last]).max() < 1e-4
+    assert np.abs(lin.psi.values[last]).max() < 1e-5
+    # ... and in the nonlinear one down to the theta-driven residual (Sec. 4.5)
+    assert np.abs(nl.dL.values[last]).max() < 0.05
+    assert np.abs(nl.psi.values[last]).max() < 2e-3
+    # theta oscillates at 2 Omega with amplitude 0.1 rad (linear: exactly)
+    assert np.allclose(lin.theta, 0.1 * np.cos(2 * omega * t), atol=1e-9)
+    crossings = np.nonzero(np.diff(np.sign(nl.theta.values)))[0]
+    freq = (len(crossings) - 1) / 2 / (t[crossings[-1]] - t[crossings[0]]) * 2 * np.pi
+    assert freq / omega == pytest.approx(2.0, rel=5e-3)
+    assert np.abs(nl.theta.values[last]).max() == pytest.approx(0.1, rel=0.02)
+    # q1 stays near 1.44 uC (Fig. 4.5b) and q2 = -q1
+    assert float(nl.q1[-1]) * 1e6 == pytest.approx(1.44, abs=0.01)
+    assert np.all(nl.q2 < 0)
+
+
+def test_centre_of_mass_follows_circular_orbit(fig45):
+    # Coulomb forces are internal: the centre of mass drifts from the chief only by
+    # the tidal coupling of the extended pair, orders of magnitude below L
+    assert float(fig45.cm_offset.sel(model="nonlinear").max()) < 1e-3
+
+
+def test_centre_of_mass_exact_in_cw_limit(table41):
+    problem = build(table41.replace({"simulation.duration": 86400.0}))
+    problem.p[0] = 1e12      # gravity linear in the offsets: CM motion decouples exactly
+    y = propagate(problem)
+    m1, m2 = problem.masses
+    cm = (m1 * y[:, 0:3] + m2 * y[:, 6:9]) / (m1 + m2)
+    assert np.abs(cm).max() < 1e-10      # units of L0: integration error only
+
+
+def test_linear_matches_nonlinear_quadratically(table41):
+    errs = []
+    for eps in (0.02, 0.01):
+        scn = table41.replace({"initial.dL": 0.5 * eps, "initial.psi": 0.1 * eps,
+                               "initial.theta": 0.1 * eps, "simulation.duration": 86400.0})
+        ds = simulate(scn)
+        errs.append(float(np.abs(ds.dL.sel(model="nonlinear") - ds.dL.sel(model="linear")).max()))
+        assert errs[-1] < 0.02 * eps * 0.5
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.1)
+
+
+def test_converged_halving_tolerance(table41):
+    problem = build(table41)
+    a = observe_nonlinear(problem, propagate(problem))
+    b = observe_nonlinear(problem, propagate(problem, rtol=problem.rtol / 2,
+                                             atol=problem.atol / 2))
+    assert np.abs(a["L"] - b["L"]).max() < 1e-6
+    for angle in ("psi", "theta"):
+        assert np.abs(a[angle] - b[angle]).max() < 1e-7
+
+
+def test_engine_agrees_with_scipy(table41):
+    problem = build(table41)
+    a = propagate(problem, engine="numba")
+    b = propagate(problem, engine="scipy")
+    assert np.abs(a - b).max() < 1e-10
+
+
+def test_relative_and_inertial_forms_agree(table41):
+    rel = simulate(table41, model="nonlinear")
+    ine = simulate(table41.replace({"simulation.dynamics": "inertial"}), model="nonlinear")
+    # Cowell at GEO is limited by the 7.5e-9 m spacing of doubles near 4.2e7 m
+    assert float(np.abs(rel.L - ine.L).max()) < 1e-6
+    assert float(np.abs(rel.psi - ine.psi).max()) < 1e-7
+    assert float(np.abs(rel.theta - ine.theta).max()) < 1e-7
+    assert ine.attrs["dynamics"] == "inertial"
+
+
+def test_linear_engine_equals_matrix_exponential(table41):
+    problem = build(table41)
+    lin = problem.config.linear_model(problem.l0, problem.gains)
+    x0 = initial_state(problem, table41.to_dict()["initial"])
+    a = propagate_linear(lin.A, x0, problem.tau)
+    b = propagate_linear(lin.A, x0, problem.tau, method="expm")
+    assert np.abs(a - b).max() < 1e-9
+
+
+def test_single_model_runs(table41):
+    ds = simulate(table41.replace({"simulation.duration": 3600.0}), model="linear")
+    assert "model" not in ds.dims and ds.dL.dims == ("time",)
+
+
+def test_collision_is_reported_with_time(table41):
+    scn = table41.replace({"initial.dL_rate": -1.0, "initial.theta": 0.0,
+                           "initial.psi": 0.0, "simulation.duration": 600.0})
+    with pytest.raises(CollisionError) as info:
+        simulate(scn, model="nonlinear")
+    assert "collision at t =" in str(info.value)
+    assert isinstance(info.value, PhysicalEvent)
+    # the same crossing found independently by solve_ivp's event location
+    with pytest.raises(CollisionError) as ref:
+        propagate(build(scn), engine="scipy")
+    assert info.value.time == pytest.approx(ref.value.time, abs=1e-6)
+    # closing from 25.5 m to contact at 1 m at about 1 m/s
+    assert 15.0 < info.value.time < 40.0
+
+
+def test_unstable_gains_warn(table41):
+    with pytest.warns(StabilityWarning, match="Routh-Hurwitz"):
+        simulate(table41.replace({"control.C1": 8.0, "simulation.duration": 3600.0}),
+                 model="linear")
+
+
+def test_debye_option_changes_force_as_eq_42(table41):
+    # with shielding the steady charge must grow by exp(L/lambda) to hold the formation
+    short = table41.replace({"plasma.debye_length": 200.0, "initial.theta": 0.0,
+                             "initial.psi": 0.0, "initial.dL": 0.0,
+                             "simulation.duration": 3600.0})
+    ds = simulate(short, model="nonlinear")
+    # the controller compensates with a steady dL offset: Q_ref exp(-L/ld) falls short
+    # by (1 - exp(-25/200)) of the needed product; dL grows toward the new balance
+    assert float(np.abs(ds.dL).max()) > 1e-3
+
+
+def test_netcdf_round_trip(fig45, tmp_path):
+    from coulomb_tether import io
+
+    path = tmp_path / "run.nc"
+    io.write_dataset(fig45, path)
+    back = xr.open_dataset(path)
+    assert back.attrs["scenario"] == fig45.attrs["scenario"]
+    assert np.array_equal(back.L.values, fig45.L.values)
+    back.close()
