@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def charge_feedback(L, L_rate, L_ref, L_ref_rate, q_ref, C1, C2):
     """Commanded charge product ``Q = Q_ref + dQ`` (Eq. 4.18, 4.20), nondimensional.
 
@@ -40,7 +40,7 @@ def allocate_charges(Q):
     return q1, np.sign(Q) * q1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def debye_factor(L, inv_debye, yukawa):
     """Screening factor of the Coulomb force at separation L (nondimensional).
 

@@ -308,9 +308,13 @@ def _gauss01(n):
 
 _XI, _WI = _gauss01(_N_INNER)
 _XO, _WO = _gauss01(_N_OUTER)
+# finer rules for large separation ratios or strong screening, where the 24/48-point
+# rules drift from ~1e-14 to ~1e-10 (self-convergence against 96/192 points)
+_XI2, _WI2 = _gauss01(4 * _N_INNER)
+_XO2, _WO2 = _gauss01(4 * _N_OUTER)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dpot(a, b, inv_lam, yuk, xi, wi):
     """``P(a) - P(b) = int_a^b f(s) ds`` for ``a < b``, without cancellation.
 
@@ -329,12 +333,12 @@ def _dpot(a, b, inv_lam, yuk, xi, wi):
     return (b - a) / (a * b) * (num / den)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _force_shape(s, inv_lam, yuk):
     return math.exp(-s * inv_lam) / (s * s) * (1.0 + yuk * s * inv_lam)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _switch_separation(d0, d1, inv_lam, yuk, xi, wi):
     """Root ``d_s`` of ``P(d0) - P(d_s) = P(d_s) - P(d1)``; returns (d_s, iters, ok)."""
     lo = d0
@@ -357,7 +361,7 @@ def _switch_separation(d0, d1, inv_lam, yuk, xi, wi):
     return s, 100, False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _phase_integrals(d0, ds, d1, inv_lam, yuk, xi, wi, xo, wo):
     """``I1, I2`` with phase times ``t_i = I_i / sqrt(2 A)``.
 
@@ -385,9 +389,9 @@ def _phase_integrals(d0, ds, d1, inv_lam, yuk, xi, wi, xo, wo):
     return i1, i2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _semi_analytic_kernel(d0, d1, duration, mu, r1, r2, inv_lam, yuk, kc, xi, wi, xo, wo,
-                          volt, t0, dsw, status):
+                          xi2, wi2, xo2, wo2, volt, t0, dsw, status):
     for n in range(d0.shape[0]):
         a = d0[n]
         b = d1[n]
@@ -408,11 +412,15 @@ def _semi_analytic_kernel(d0, d1, duration, mu, r1, r2, inv_lam, yuk, kc, xi, wi
         if b < a:
             status[n] = _CONTRACTION
             continue
-        s, _, ok = _switch_separation(a, b, inv_lam, yuk, xi, wi)
+        if b > 50.0 * a or (b - a) * inv_lam > 20.0:
+            ri, rwi, ro, rwo = xi2, wi2, xo2, wo2
+        else:
+            ri, rwi, ro, rwo = xi, wi, xo, wo
+        s, _, ok = _switch_separation(a, b, inv_lam, yuk, ri, rwi)
         if not ok:
             status[n] = _NO_ROOT
             continue
-        i1, i2 = _phase_integrals(a, s, b, inv_lam, yuk, xi, wi, xo, wo)
+        i1, i2 = _phase_integrals(a, s, b, inv_lam, yuk, ri, rwi, ro, rwo)
         two_a = ((i1 + i2) / T) ** 2
         v = math.sqrt(0.5 * two_a * kc * mu / (r1 * r2))
         if not (math.isfinite(v) and v > 0.0):
@@ -447,7 +455,7 @@ def _semi_analytic(d0, d1, duration, *, m1, m2, r1, r2, debye_length, screening)
     inv_lam = 0.0 if math.isinf(debye_length) else 1.0 / debye_length
     yuk = 1.0 if screening == "yukawa" else 0.0
     _semi_analytic_kernel(flat[0], flat[1], flat[2], mu, r1, r2, inv_lam, yuk, K_C,
-                          _XI, _WI, _XO, _WO, volt, t0, dsw, status)
+                          _XI, _WI, _XO, _WO, _XI2, _WI2, _XO2, _WO2, volt, t0, dsw, status)
     return (volt.reshape(shape), t0.reshape(shape), dsw.reshape(shape),
             status.reshape(shape))
 
@@ -583,8 +591,11 @@ def _shoot_homotopy(d0, d1, T, guess, contact, inv_lam, yuk, d_start=None, max_s
         if steps > max_steps:
             return math.nan, math.nan, False, "homotopy exceeded its step budget", iters
         nxt = min(d1, cur + step)
-        # predictor: scale A with the constant-force law
-        a, t0, ok, msg, n = _newton_shoot(d0, nxt, T, sol, contact, inv_lam, yuk)
+        # predictor: scale A with the constant-force law of Eq. 3.11 (corrected)
+        scale = ((nxt - d0) * nxt**2 * math.exp(nxt * inv_lam)) / \
+            ((cur - d0) * cur**2 * math.exp(cur * inv_lam))
+        a, t0, ok, msg, n = _newton_shoot(d0, nxt, T, (sol[0] * scale, sol[1]), contact,
+                                          inv_lam, yuk)
         iters += n
         if ok:
             cur, sol = nxt, (a, t0)

@@ -17,9 +17,33 @@ Status codes returned by the kernels (:data:`STATUS`):
 
 import numpy as np
 from numba import njit, prange
-from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from .equations import rhs
+
+
+def _load_tableau():
+    """SciPy's DOP853 tableau, read from its own module file.
+
+    Loading the file directly (it needs only numpy) avoids importing all of
+    ``scipy.integrate`` at start-up, which would dominate the cold-start time of
+    ``ctether simulate`` once the compiled engine is cached.
+    """
+    import importlib.util
+    import pathlib
+
+    import scipy
+
+    path = pathlib.Path(scipy.__file__).parent / "integrate" / "_ivp" / "dop853_coefficients.py"
+    spec = importlib.util.spec_from_file_location("_ct_dop853_coefficients", path)
+    if spec is None or not path.exists():  # unusual layout: fall back to the import
+        from scipy.integrate._ivp import dop853_coefficients
+        return dop853_coefficients
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+_dop = _load_tableau()
 
 STATUS = {0: "finished", 1: "collision", 2: "non-finite state",
           3: "step size became too small", 4: "too many steps"}
@@ -35,7 +59,7 @@ D = np.ascontiguousarray(_dop.D, dtype=np.float64)     # (4, 16)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _stage(model, t, y, h, p, K, s, A, C, ytmp):
     n = y.size
     for i in range(n):
@@ -46,12 +70,12 @@ def _stage(model, t, y, h, p, K, s, A, C, ytmp):
     rhs(model, t + C[s] * h, ytmp, p, K[s])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _separation(y):
     return np.sqrt((y[0] - y[6]) ** 2 + (y[1] - y[7]) ** 2 + (y[2] - y[8]) ** 2)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _dense_eval(F, y_old, x, out):
     n = y_old.size
     for i in range(n):

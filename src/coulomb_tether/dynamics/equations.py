@@ -35,19 +35,21 @@ from ..control import charge_feedback, debye_factor
 NPARAM = 9
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gravity_difference(x, y, z, Rn):
     """Differential gravity of an offset (x, y, z) from the chief, in Hill axes.
 
-    g = -rho + (1 - (R/r)^3) r  with r = (Rn + x, y, z); the bracket is evaluated as
-    -expm1(-1.5 log1p(q)) with q = (2 Rn x + |rho|^2) / Rn^2, free of cancellation.
+    g = -rho + (1 - (R/r)^3) r  with r = (Rn + x, y, z). With q = (2 Rn x + |rho|^2)/Rn^2
+    and s = sqrt(1 + q) = r/R, the bracket 1 - s^-3 = (s - 1)(s^2 + s + 1)/s^3 uses
+    s - 1 = q/(s + 1): free of cancellation, and only one square root.
     """
     q = (2.0 * Rn * x + x * x + y * y + z * z) / (Rn * Rn)
-    c = -math.expm1(-1.5 * math.log1p(q))
+    s = math.sqrt(1.0 + q)
+    c = q * (s * s + s + 1.0) / ((s + 1.0) * s * s * s)
     return -x + c * (Rn + x), -y + c * y, -z + c * z
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
     """Coulomb acceleration factor ``Q f(L) / L^3`` for r = rho1 - rho2 (and r')."""
     L = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -56,7 +58,7 @@ def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
     return Q * debye_factor(L, p[7], p[8] != 0.0) / (L * L * L)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _relative_craft(y, k, ax, ay, az, Rn, dy):
     gx, gy, gz = gravity_difference(y[k], y[k + 1], y[k + 2], Rn)
     dy[k] = y[k + 3]
@@ -67,7 +69,7 @@ def _relative_craft(y, k, ax, ay, az, Rn, dy):
     dy[k + 5] = gz + az
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs_relative(t, y, p, dy):
     """Encke form in the rotating Hill frame: ``dy = f(t, y)``."""
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
@@ -77,7 +79,7 @@ def rhs_relative(t, y, p, dy):
     _relative_craft(y, 6, w2 * dx, w2 * dyy, w2 * dz, p[0], dy)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _inertial_craft(y, k, ax, ay, az, mu, dy):
     r = math.sqrt(y[k] ** 2 + y[k + 1] ** 2 + y[k + 2] ** 2)
     a = -mu / (r * r * r)
@@ -89,7 +91,7 @@ def _inertial_craft(y, k, ax, ay, az, mu, dy):
     dy[k + 5] = a * y[k + 2] + az
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs_inertial(t, y, p, dy):
     """Cowell form of Eq. 4.48 in inertial axes: ``dy = f(t, y)``, mu = Rn^3."""
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
@@ -100,7 +102,7 @@ def rhs_inertial(t, y, p, dy):
     _inertial_craft(y, 6, w2 * dx, w2 * dyy, w2 * dz, mu, dy)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs_linear(t, y, p, dy):
     """Linear model ``y' = A y`` with ``p = [n, A.ravel()]``."""
     n = y.size
@@ -115,7 +117,7 @@ def rhs_linear(t, y, p, dy):
 MODELS = {"relative": 0, "inertial": 1, "linear": 2}
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs(model, t, y, p, dy):
     """Right-hand side of model ``model`` (a code of :data:`MODELS`).
 

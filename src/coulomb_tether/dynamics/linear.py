@@ -1,7 +1,6 @@
 """Propagation of the linearised models: the compiled engine, or the matrix exponential."""
 
 import numpy as np
-from scipy.linalg import expm
 
 from . import engine as _engine
 from .equations import MODELS, linear_params
@@ -47,6 +46,8 @@ def propagate_linear(A, x0, tau, *, method="engine", rtol=1e-12, atol=1e-14):
     tau = np.asarray(tau, dtype=float)
     x0 = np.asarray(x0, dtype=float)
     if method == "expm":
+        from scipy.linalg import expm
+
         steps = np.diff(tau)
         if steps.size and not np.allclose(steps, steps[0], rtol=1e-12, atol=0):
             raise ValueError("method='expm' needs uniformly spaced tau")

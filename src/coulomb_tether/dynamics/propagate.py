@@ -6,8 +6,6 @@ non-finite state, or the integrator's own failure message.
 """
 
 import numpy as np
-from scipy.integrate import solve_ivp
-
 from ..errors import CollisionError, IntegrationError, NonFiniteStateError
 from . import engine as _engine
 from .equations import MODELS, rhs, to_inertial, to_relative
@@ -99,6 +97,8 @@ def propagate_scipy(problem, *, rtol=None, atol=None, dynamics=None, method="DOP
         Relative-form states ``[rho1, rho1', rho2, rho2']`` at ``problem.tau``
         (inertial runs are converted back).
     """
+    from scipy.integrate import solve_ivp
+
     dynamics = dynamics or problem.dynamics
     rtol = problem.rtol if rtol is None else rtol
     atol = problem.atol if atol is None else atol
