@@ -54,3 +54,19 @@ def debye_factor(L, inv_debye, yukawa):
     if yukawa:
         f *= 1.0 + x
     return f
+
+
+@njit(cache=True, inline="always")
+def thrust_feedback(dx, dy, dz, ddx, ddy, ddz, p):
+    """Relative thrust acceleration ``F / mu_red`` (Hill axes, nondimensional).
+
+    ``(dx, dy, dz)`` and ``(ddx, ddy, ddz)`` are the relative position and Hill-frame
+    velocity of craft 1 with respect to craft 2 (units of L0 and L0 per tau); ``p`` is
+    the parameter vector of :mod:`coulomb_tether.dynamics.equations`, whose entry
+    ``p[9]`` selects the configuration's law (0: no thrusters, as for the radial
+    tether). Each configuration with thrusters adds one branch here.
+    """
+    code = p[9]
+    if code == 0.0:
+        return 0.0, 0.0, 0.0
+    return 0.0, 0.0, 0.0

@@ -23,6 +23,15 @@ The parameter vector ``p`` is built by :func:`coulomb_tether.dynamics.problem.bu
     p[6] L_ref       reference length / L0
     p[7] inv_debye   L0 / lambda_d (0: vacuum)
     p[8] yukawa      1.0 for the Yukawa gradient, 0.0 for Eq. 4.2's factor
+    p[9] thrust law  configuration code of the thruster feedback (0: none, charge only)
+    p[10:13]         thruster gains K1~, K2~, K3~
+    p[13:16]         perturbing acceleration of craft 1 (e.g. solar radiation pressure),
+                     fixed in inertial axes, units of Omega^2 L0
+    p[16:19]         the same for craft 2
+
+Thrust enters as a relative acceleration a_T = F / mu_red (mu_red = m1 m2 / M): equal and
+opposite forces +F on craft 1 and -F on craft 2 give accelerations w1 a_T and -w2 a_T,
+the same weights as the Coulomb force.
 """
 
 import math
@@ -30,9 +39,10 @@ import math
 import numpy as np
 from numba import njit
 
-from ..control import charge_feedback, debye_factor
+from ..control import charge_feedback, debye_factor, thrust_feedback
 
-NPARAM = 9
+NPARAM = 19
+P_THRUST, P_GAINS, P_PERTURB1, P_PERTURB2 = 9, 10, 13, 16
 
 
 @njit(cache=True, inline="always")
@@ -73,10 +83,31 @@ def _relative_craft(y, k, ax, ay, az, Rn, dy):
 def rhs_relative(t, y, p, dy):
     """Encke form in the rotating Hill frame: ``dy = f(t, y)``."""
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
-    s = coulomb_scale(dx, dyy, dz, y[3] - y[9], y[4] - y[10], y[5] - y[11], p)
-    w1, w2 = p[1] * s, -p[2] * s
-    _relative_craft(y, 0, w1 * dx, w1 * dyy, w1 * dz, p[0], dy)
-    _relative_craft(y, 6, w2 * dx, w2 * dyy, w2 * dz, p[0], dy)
+    ddx, ddy, ddz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
+    s = coulomb_scale(dx, dyy, dz, ddx, ddy, ddz, p)
+    tx, ty, tz = thrust_feedback(dx, dyy, dz, ddx, ddy, ddz, p)
+    w1, w2 = p[1], -p[2]
+    e1x, e1y, e1z, e2x, e2y, e2z = _perturbations_hill(t, p)
+    _relative_craft(y, 0, w1 * (s * dx + tx) + e1x, w1 * (s * dyy + ty) + e1y,
+                    w1 * (s * dz + tz) + e1z, p[0], dy)
+    _relative_craft(y, 6, w2 * (s * dx + tx) + e2x, w2 * (s * dyy + ty) + e2y,
+                    w2 * (s * dz + tz) + e2z, p[0], dy)
+
+
+@njit(cache=True, inline="always")
+def _perturbations_hill(t, p):
+    """The inertially fixed perturbing accelerations of both craft in Hill axes.
+
+    The chief is at orbit angle t (tau) from the inertial x axis, so inertial
+    components rotate by -t. Skipped (zeros) when no perturbation is set.
+    """
+    a = p[P_PERTURB1:P_PERTURB2 + 3]
+    if a[0] == 0.0 and a[1] == 0.0 and a[2] == 0.0 and a[3] == 0.0 and a[4] == 0.0 \
+            and a[5] == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    c, sn = math.cos(t), math.sin(t)
+    return (c * a[0] + sn * a[1], -sn * a[0] + c * a[1], a[2],
+            c * a[3] + sn * a[4], -sn * a[3] + c * a[4], a[5])
 
 
 @njit(cache=True, inline="always")
@@ -95,11 +126,26 @@ def _inertial_craft(y, k, ax, ay, az, mu, dy):
 def rhs_inertial(t, y, p, dy):
     """Cowell form of Eq. 4.48 in inertial axes: ``dy = f(t, y)``, mu = Rn^3."""
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
-    s = coulomb_scale(dx, dyy, dz, y[3] - y[9], y[4] - y[10], y[5] - y[11], p)
-    w1, w2 = p[1] * s, -p[2] * s
+    ddx, ddy, ddz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
+    s = coulomb_scale(dx, dyy, dz, ddx, ddy, ddz, p)
+    w1, w2 = p[1], -p[2]
     mu = p[0] ** 3
-    _inertial_craft(y, 0, w1 * dx, w1 * dyy, w1 * dz, mu, dy)
-    _inertial_craft(y, 6, w2 * dx, w2 * dyy, w2 * dz, mu, dy)
+    a1 = p[P_PERTURB1:P_PERTURB1 + 3]
+    a2 = p[P_PERTURB2:P_PERTURB2 + 3]
+    if p[P_THRUST] != 0.0:
+        # thrust laws act in the Hill frame of the chief: rotate in and out
+        c, sn = math.cos(t), math.sin(t)
+        hx, hy = c * dx + sn * dyy, -sn * dx + c * dyy
+        hvx = c * ddx + sn * ddy + hy           # Hill-frame rate: v_rot = v - w x r
+        hvy = -sn * ddx + c * ddy - hx
+        ax, ay, tz = thrust_feedback(hx, hy, dz, hvx, hvy, ddz, p)
+        tx, ty = c * ax - sn * ay, sn * ax + c * ay
+    else:
+        tx, ty, tz = 0.0, 0.0, 0.0
+    _inertial_craft(y, 0, w1 * (s * dx + tx) + a1[0], w1 * (s * dyy + ty) + a1[1],
+                    w1 * (s * dz + tz) + a1[2], mu, dy)
+    _inertial_craft(y, 6, w2 * (s * dx + tx) + a2[0], w2 * (s * dyy + ty) + a2[1],
+                    w2 * (s * dz + tz) + a2[2], mu, dy)
 
 
 @njit(cache=True, inline="always")
