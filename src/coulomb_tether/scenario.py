@@ -60,8 +60,8 @@ COMMON_TABLES = {
     "simulation": {
         "duration": _f(check="positive", unit="s", doc="simulated time"),
         "samples": Field("int", default=2001, check="positive", doc="output samples"),
-        "rtol": _f(1e-12, "positive", "", "integrator relative tolerance"),
-        "atol": _f(1e-14, "positive", "", "integrator absolute tolerance (scaled state)"),
+        "rtol": _f(5e-12, "positive", "", "integrator relative tolerance"),
+        "atol": _f(5e-14, "positive", "", "integrator absolute tolerance (scaled state)"),
         "dynamics": Field("str", default="relative", check=("relative", "inertial"),
                           doc="nonlinear formulation: Encke relative form or "
                               "inertial two-body form (Eq. 4.48)"),

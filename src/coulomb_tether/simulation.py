@@ -22,7 +22,7 @@ MODELS = ("linear", "nonlinear")
 
 
 def observe_nonlinear(problem, y):
-    """Exact observables from relative-form states ``y`` (k, 12).
+    """Exact observables from relative-form states ``y`` (..., k, 12).
 
     L and the angles are taken in the Hill frame of the formation centre of mass
     (o_r along the centre-of-mass position, o_h along its orbital angular momentum),
@@ -36,26 +36,27 @@ def observe_nonlinear(problem, y):
     config, l0, Rn = problem.config, problem.l0, problem.rn
     m1, m2 = problem.masses
     M = m1 + m2
-    r = y[:, 0:3] - y[:, 6:9]
-    rd = y[:, 3:6] - y[:, 9:12]
-    cm = (m1 * y[:, 0:3] + m2 * y[:, 6:9]) / M
-    cm_d = (m1 * y[:, 3:6] + m2 * y[:, 9:12]) / M
+    y = np.asarray(y)
+    r = y[..., 0:3] - y[..., 6:9]
+    rd = y[..., 3:6] - y[..., 9:12]
+    cm = (m1 * y[..., 0:3] + m2 * y[..., 6:9]) / M
+    cm_d = (m1 * y[..., 3:6] + m2 * y[..., 9:12]) / M
     pos = cm + np.array([Rn, 0.0, 0.0])
-    vel = cm_d + np.stack([-pos[:, 1], pos[:, 0], np.zeros(len(pos))], axis=1)
-    o_r = pos / np.linalg.norm(pos, axis=1, keepdims=True)
+    vel = cm_d + np.stack([-pos[..., 1], pos[..., 0], np.zeros(pos.shape[:-1])], axis=-1)
+    o_r = pos / np.linalg.norm(pos, axis=-1, keepdims=True)
     h = np.cross(pos, vel)
-    o_h = h / np.linalg.norm(h, axis=1, keepdims=True)
+    o_h = h / np.linalg.norm(h, axis=-1, keepdims=True)
     o_t = np.cross(o_h, o_r)
-    r_cm = np.stack([(r * o_r).sum(1), (r * o_t).sum(1), (r * o_h).sum(1)], axis=1)
+    r_cm = np.stack([(r * o_r).sum(-1), (r * o_t).sum(-1), (r * o_h).sum(-1)], axis=-1)
     L, a1, a2 = config.angles_from_vector(r_cm)
-    L_rate = (r * rd).sum(1) / L
+    L_rate = (r * rd).sum(-1) / L
     g = problem.gains
     qn = problem.q_ref / problem.q0 - g["C1"] * (L - 1.0) - g["C2"] * L_rate
     Q = qn * problem.q0
     q1, q2 = allocate_charges(Q)
     return {"L": L * l0, "dL": (L - 1.0) * l0, config.angles[0]: a1,
             config.angles[1]: a2, "Q": Q, "q1": q1, "q2": q2,
-            "cm_offset": np.linalg.norm(cm, axis=1) * l0}
+            "cm_offset": np.linalg.norm(cm, axis=-1) * l0}
 
 
 def observe_linear(problem, x):

@@ -63,10 +63,13 @@ SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 def _stage(model, t, y, h, p, K, s, A, C, ytmp):
     n = y.size
     for i in range(n):
-        acc = 0.0
-        for j in range(s):
-            acc += A[s, j] * K[j, i]
-        ytmp[i] = y[i] + h * acc
+        ytmp[i] = 0.0
+    for j in range(s):
+        a = A[s, j]
+        for i in range(n):
+            ytmp[i] += a * K[j, i]
+    for i in range(n):
+        ytmp[i] = y[i] + h * ytmp[i]
     rhs(model, t + C[s] * h, ytmp, p, K[s])
 
 
@@ -120,6 +123,8 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
     y = y0.copy()
     y_new = np.empty(n)
     ytmp = np.empty(n)
+    e5v = np.empty(n)
+    e3v = np.empty(n)
     t = t_eval[0]
     t_end = t_eval[-1]
     for i in range(n):
@@ -168,23 +173,30 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
         for s in range(1, _NS):
             _stage(model, t, y, h, p, K, s, A, C, ytmp)
         for i in range(n):
-            acc = 0.0
-            for j in range(_NS):
-                acc += B[j] * K[j, i]
-            y_new[i] = y[i] + h * acc
+            y_new[i] = 0.0
+        for j in range(_NS):
+            b = B[j]
+            for i in range(n):
+                y_new[i] += b * K[j, i]
+        for i in range(n):
+            y_new[i] = y[i] + h * y_new[i]
         t_new = t + h
         rhs(model, t_new, y_new, p, K[_NS])
+        for i in range(n):
+            e5v[i] = 0.0
+            e3v[i] = 0.0
+        for j in range(_NS + 1):
+            a5 = E5[j]
+            a3 = E3[j]
+            for i in range(n):
+                e5v[i] += a5 * K[j, i]
+                e3v[i] += a3 * K[j, i]
         err5 = 0.0
         err3 = 0.0
         for i in range(n):
             sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-            e5 = 0.0
-            e3 = 0.0
-            for j in range(_NS + 1):
-                e5 += E5[j] * K[j, i]
-                e3 += E3[j] * K[j, i]
-            err5 += (e5 / sc) ** 2
-            err3 += (e3 / sc) ** 2
+            err5 += (e5v[i] / sc) ** 2
+            err3 += (e3v[i] / sc) ** 2
         if err5 == 0.0 and err3 == 0.0:
             err = 0.0
         else:
@@ -211,11 +223,16 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
                 F[0, i] = dy
                 F[1, i] = h * K[0, i] - dy
                 F[2, i] = 2.0 * dy - h * (K[_NS, i] + K[0, i])
-                for r in range(4):
-                    acc = 0.0
-                    for j in range(16):
-                        acc += D[r, j] * K[j, i]
-                    F[3 + r, i] = h * acc
+            for r in range(4):
+                for i in range(n):
+                    F[3 + r, i] = 0.0
+                for j in range(16):
+                    d = D[r, j]
+                    if d != 0.0:
+                        for i in range(n):
+                            F[3 + r, i] += d * K[j, i]
+                for i in range(n):
+                    F[3 + r, i] *= h
         if hit:
             # bisect the dense interpolant for the first crossing of the contact distance
             lo, hi = 0.0, 1.0
