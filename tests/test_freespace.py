@@ -306,3 +306,15 @@ def test_report_entries_build_and_agree():
                 assert row.agrees is True, row
         for f in section.figures:
             plt.close(f.figure)
+
+
+def test_strong_screening_and_large_ratios_still_converge():
+    """Outside the dissertation's range the semi-analytic solver stays exact (checked by
+    replay) and says why when the Debye factor underflows."""
+    for d0, d1, lam in ((2.0, 40.0, 5.0), (2.0, 300.0, 50.0)):
+        sol = fs.solve_bangbang(d0, d1, HOUR, debye_length=lam)
+        assert sol.converged, sol.message
+        h = fs.replay(d0, sol.voltage, sol.switch_time, HOUR, debye_length=lam, n_points=3)
+        assert float(h.d[-1]) == pytest.approx(d1, rel=1e-8)
+    bad = fs.solve_bangbang(2.0, 1e5, HOUR, debye_length=100.0)
+    assert not bad.converged and "underflows" in bad.message

@@ -557,7 +557,8 @@ def _newton_shoot(d0, d1, T, guess, contact, inv_lam, yuk, rtol=1e-12, maxiter=4
     return math.nan, math.nan, False, f"Newton did not converge in {maxiter} iterations", maxiter
 
 
-def _shoot_homotopy(d0, d1, T, guess, contact, inv_lam, yuk, d_start=None, max_steps=200):
+def _shoot_homotopy(d0, d1, T, guess, contact, inv_lam, yuk, d_start=None, max_steps=200,
+                    max_iters=600):
     """Homotopy in the final separation (Fig. 3.4) from ``d_start`` (solved, with
     solution ``guess``) or from a small first increment with the Eq. 3.10-3.11 guess.
 
@@ -586,18 +587,29 @@ def _shoot_homotopy(d0, d1, T, guess, contact, inv_lam, yuk, d_start=None, max_s
         cur, sol = d_start, guess
     step = 0.25 * (d1 - cur)
     steps = 0
+    prev = None  # the converged point before ``cur``: (d, ln A, t0), for a secant predictor
     while cur < d1:
         steps += 1
-        if steps > max_steps:
-            return math.nan, math.nan, False, "homotopy exceeded its step budget", iters
+        if steps > max_steps or iters > max_iters:
+            return math.nan, math.nan, False, "homotopy exceeded its step budget at d = " \
+                f"{cur:.6g} m (ill-conditioned shooting)", iters
         nxt = min(d1, cur + step)
-        # predictor: scale A with the constant-force law of Eq. 3.11 (corrected)
-        scale = ((nxt - d0) * nxt**2 * math.exp(nxt * inv_lam)) / \
-            ((cur - d0) * cur**2 * math.exp(cur * inv_lam))
-        a, t0, ok, msg, n = _newton_shoot(d0, nxt, T, (sol[0] * scale, sol[1]), contact,
-                                          inv_lam, yuk)
+        if prev is not None:
+            # secant predictor in (ln A, t0) along the final separation
+            w = (nxt - cur) / (cur - prev[0])
+            pred = (math.exp(math.log(sol[0]) + w * (math.log(sol[0]) - prev[1])),
+                    sol[1] + w * (sol[1] - prev[2]))
+            if not 0.0 < pred[1] < T:
+                pred = (pred[0], sol[1])
+        else:
+            # constant-force law of Eq. 3.11 (corrected)
+            scale = ((nxt - d0) * nxt**2 * math.exp(nxt * inv_lam)) / \
+                ((cur - d0) * cur**2 * math.exp(cur * inv_lam))
+            pred = (sol[0] * scale, sol[1])
+        a, t0, ok, msg, n = _newton_shoot(d0, nxt, T, pred, contact, inv_lam, yuk)
         iters += n
         if ok:
+            prev = (cur, math.log(sol[0]), sol[1])
             cur, sol = nxt, (a, t0)
             step *= 1.5
         else:
