@@ -37,6 +37,10 @@ class Analysis:
         Per decoupled mode: its characteristic polynomial and roots.
     steady_state_offsets : dict
         Steady-state deviations (m or rad) under constant disturbances.
+    srp_offsets : dict or None
+        With ``[srp] enabled``: steady-state deviations (m or rad) of the linear model
+        under the constant (orbit-normal) part of the differential solar radiation
+        pressure, ``-A^-1 d`` (Eq. 5.37-5.38 derived from the model).
     """
 
     configuration: str
@@ -50,6 +54,7 @@ class Analysis:
     routh_first_column: list
     decoupled: dict = field(default_factory=dict)
     steady_state_offsets: dict = field(default_factory=dict)
+    srp_offsets: dict | None = None
 
     def to_dict(self):
         """The JSON object of ``ctether analyze --json`` (PRODUCT.md)."""
@@ -68,6 +73,8 @@ class Analysis:
                     "eigenvalues": [[float(e.real), float(e.imag)] for e in v["eigenvalues"]]}
                 for k, v in self.decoupled.items()},
             "steady_state_offsets": dict(self.steady_state_offsets),
+            **({"srp_offsets": dict(self.srp_offsets)} if self.srp_offsets is not None
+               else {}),
         }
 
 
@@ -125,4 +132,32 @@ def analyze(scenario):
         routh_first_column=first_column(list(coeffs)),
         decoupled=decoupled,
         steady_state_offsets=config.steady_state_offsets(l0, g),
+        srp_offsets=srp_offsets(scenario) if scenario.srp.enabled else None,
     )
+
+
+def srp_offsets(scenario):
+    """Linear steady-state offsets under the scenario's solar radiation pressure.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its [srp] table gives the per-craft accelerations (enabled or not).
+
+    Returns
+    -------
+    dict
+        Deviation name -> offset (m or rad), e.g. ``{"psi": 0.0, "dL": 0.0,
+        "phi": -0.0255}`` for the along-track scenario of Sec. 5.4.3.
+    """
+    from .configurations import get_configuration
+    from .perturbations import (constant_offsets, disturbance_input,
+                                relative_disturbance, srp_accelerations)
+
+    config = get_configuration(scenario.configuration)
+    l0, omega = scenario.reference.L0, scenario.orbit.omega
+    g = config.gains(scenario.to_dict()["control"])
+    a1, a2 = srp_accelerations(scenario.to_dict()["srp"], scenario.craft.mass)
+    model = config.linear_model(l0, g)
+    return constant_offsets(model.A, disturbance_input(config, l0),
+                            relative_disturbance(a1, a2, omega), model.states)

@@ -15,6 +15,18 @@ OMEGA_GEO = 7.2915e-5
 #: Vacuum permittivity eps_0, F/m, chosen consistent with K_C = 1 / (4 pi eps_0).
 EPS0 = 1.0 / (4.0 * 3.141592653589793 * K_C)
 
+#: Solar radiation flux at 1 AU used in Section 5.4.3, W/m^2.
+SOLAR_FLUX = 1372.5398
+
+#: Speed of light as Section 5.4.3 rounds it, m/s.
+SRP_LIGHT_SPEED = 2.997e8
+
+#: Radiation pressure coefficient of Section 5.4.3.
+SRP_CR = 1.3
+
+#: Sun elevation above the equatorial (orbit) plane, 23 deg 27 min (Fig. 5.9), rad.
+SUN_ELEVATION = (23.0 + 27.0 / 60.0) * 3.141592653589793 / 180.0
+
 
 def chief_radius(omega, mu=MU_EARTH):
     """Radius of the circular chief orbit with rate ``omega``.

@@ -10,6 +10,9 @@ import math
 import numpy as np
 from numba import njit
 
+from .configurations.along_track import thrust_law as _along_track_thrust
+from .configurations.orbit_normal import thrust_law as _orbit_normal_thrust
+
 
 @njit(cache=True, inline="always")
 def charge_feedback(L, L_rate, L_ref, L_ref_rate, q_ref, C1, C2):
@@ -64,9 +67,13 @@ def thrust_feedback(dx, dy, dz, ddx, ddy, ddz, p):
     velocity of craft 1 with respect to craft 2 (units of L0 and L0 per tau); ``p`` is
     the parameter vector of :mod:`coulomb_tether.dynamics.equations`, whose entry
     ``p[9]`` selects the configuration's law (0: no thrusters, as for the radial
-    tether). Each configuration with thrusters adds one branch here.
+    tether; 1: along-track, Eq. 5.14 and 5.21; 2: orbit-normal, Eq. 5.25-5.26; the
+    codes are the configurations' ``thrust_code``). The laws themselves live in the
+    configuration modules; each configuration with thrusters adds one branch here.
     """
     code = p[9]
-    if code == 0.0:
-        return 0.0, 0.0, 0.0
+    if code == 1.0:
+        return _along_track_thrust(dx, dy, dz, ddx, ddy, ddz, p[6], p[10], p[11])
+    if code == 2.0:
+        return _orbit_normal_thrust(dx, dy, dz, ddx, ddy, ddz, p[6], p[10], p[11], p[12])
     return 0.0, 0.0, 0.0

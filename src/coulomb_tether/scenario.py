@@ -57,6 +57,23 @@ COMMON_TABLES = {
                            doc="'dissertation': exp(-L/ld) (Eq. 4.2); "
                                "'yukawa': exp(-L/ld) (1 + L/ld)"),
     },
+    "srp": {
+        "enabled": Field("bool", default=False,
+                         doc="differential solar radiation pressure (Eq. 5.34)"),
+        "areas": Field("pair", default=[1.0, 0.7853981633974483], check="nonnegative",
+                       unit="m^2", doc="sunlit cross-sections of craft 1, 2 "
+                                       "(Sec. 5.4.3: cylinder side 1 m^2, end pi/4 m^2)"),
+        "cr": _f(constants.SRP_CR, "positive", "", "radiation pressure coefficient, "
+                 "1 (absorbing) to 2 (mirror)"),
+        "flux": _f(constants.SOLAR_FLUX, "positive", "W/m^2", "solar flux at 1 AU"),
+        "light_speed": _f(constants.SRP_LIGHT_SPEED, "positive", "m/s", "speed of light"),
+        "distance": _f(1.0, "positive", "AU", "Sun distance"),
+        "sun_elevation": _f(constants.SUN_ELEVATION, None, "rad",
+                            "Sun above the orbit plane, +orbit-normal side "
+                            "(23 deg 27 min, Fig. 5.9)"),
+        "sun_azimuth": _f(0.0, None, "rad", "Sun azimuth in the orbit plane from the "
+                          "chief position at t = 0 (fixed in inertial space)"),
+    },
     "simulation": {
         "duration": _f(check="positive", unit="s", doc="simulated time"),
         "samples": Field("int", default=2001, check="positive", doc="output samples"),
@@ -92,6 +109,7 @@ def _tables_for(configuration):
     tables["control"] = model.control_fields()
     tables["initial"] = model.initial_fields()
     tables["plasma"] = COMMON_TABLES["plasma"]
+    tables["srp"] = COMMON_TABLES["srp"]
     tables["simulation"] = COMMON_TABLES["simulation"]
     return tables, REQUIRED_TABLES
 
@@ -210,8 +228,19 @@ def validate(data):
     if top["configuration"] != "freespace":
         from .configurations import get_configuration
 
+        _check_srp(out["srp"])
+
         get_configuration(top["configuration"]).check_scenario(out)
     return out
+
+
+def _check_srp(srp):
+    """Physical ranges of the [srp] table that a per-field check cannot express."""
+    if not 0.0 < srp["cr"] <= 2.0:
+        raise ScenarioError("srp.cr", "must lie in (0, 2]: 1 absorbs, 2 mirrors", srp["cr"])
+    if not abs(srp["sun_elevation"]) <= math.pi / 2:
+        raise ScenarioError("srp.sun_elevation", "must lie in [-pi/2, pi/2] (rad)",
+                            srp["sun_elevation"])
 
 
 # ---------------------------------------------------------------------------

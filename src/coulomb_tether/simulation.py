@@ -12,10 +12,12 @@ import numpy as np
 import xarray as xr
 
 from ._version import __version__
-from .control import allocate_charges
+from .control import allocate_charges, thrust_feedback
 from .dynamics.linear import initial_state, propagate_linear
 from .dynamics.problem import build
+from .dynamics.equations import P_PERTURB1, P_PERTURB2
 from .dynamics.propagate import propagate
+from .perturbations import augmented_linear_system, disturbance_input
 from .stability.routh import StabilityWarning, hurwitz
 
 MODELS = ("linear", "nonlinear")
@@ -49,26 +51,95 @@ def observe_nonlinear(problem, y):
     o_t = np.cross(o_h, o_r)
     r_cm = np.stack([(r * o_r).sum(-1), (r * o_t).sum(-1), (r * o_h).sum(-1)], axis=-1)
     L, a1, a2 = config.angles_from_vector(r_cm)
-    L_rate = (r * rd).sum(-1) / L
+    L_rate = (r * rd).sum(1) / L
     g = problem.gains
     qn = problem.q_ref / problem.q0 - g["C1"] * (L - 1.0) - g["C2"] * L_rate
     Q = qn * problem.q0
     q1, q2 = allocate_charges(Q)
-    return {"L": L * l0, "dL": (L - 1.0) * l0, config.angles[0]: a1,
-            config.angles[1]: a2, "Q": Q, "q1": q1, "q2": q2,
-            "cm_offset": np.linalg.norm(cm, axis=-1) * l0}
+    out = {"L": L * l0, "dL": (L - 1.0) * l0, config.angles[0]: a1,
+           config.angles[1]: a2, "Q": Q, "q1": q1, "q2": q2,
+           "cm_offset": np.linalg.norm(cm, axis=1) * l0}
+    out.update(thrust_components(problem, r, rd))
+    return out
+
+
+def thrust_components(problem, r, rd):
+    """Thrust of craft 1 along its body axes (N), as the nonlinear simulation applies it.
+
+    The compiled law of the configuration (:func:`coulomb_tether.control.thrust_feedback`)
+    is evaluated on the chief-frame relative state the integrator saw, and the
+    resulting force ``mu_red a_T`` is projected on the exact body axes ``b_i``; craft 2
+    thrusts the opposite.
+
+    Parameters
+    ----------
+    problem : coulomb_tether.dynamics.problem.Problem
+    r, rd : numpy.ndarray (k, 3)
+        Relative position and Hill-frame rate (units of L0 and L0 per tau).
+
+    Returns
+    -------
+    dict
+        ``{"F1": ..., ...}`` for the configuration's ``thrusters`` (empty if none).
+    """
+    config = problem.config
+    if not config.thrusters:
+        return {}
+    a = np.array([thrust_feedback(*r[k], *rd[k], problem.p) for k in range(len(r))])
+    _, b1, b2 = config.angles_from_vector(r)
+    body = np.array([config.dcm(x, y) for x, y in zip(b1, b2)])      # (k, 3, 3)
+    m1, m2 = problem.masses
+    scale = m1 * m2 / (m1 + m2) * problem.omega**2 * problem.l0     # a_T -> N
+    comps = np.einsum("kij,kj->ki", body, a) * scale
+    return {f"F{i + 1}": comps[:, i] for i in range(3) if f"F{i + 1}" in config.thrusters}
 
 
 def observe_linear(problem, x):
-    """Observables (SI) from linear-model states ``x`` (k, 6)."""
+    """Observables (SI) from linear-model states ``x`` (k, n), n >= 6.
+
+    State and input names come from the configuration's linear model, so the order
+    of the states is the configuration's own (``config.states``).
+    """
     config, l0 = problem.config, problem.l0
-    g = problem.gains
-    dL, dL_rate = x[:, 2], x[:, 3]
-    u_q = -g["C1"] * dL - g["C2"] * dL_rate          # metres, Eq. 4.18 / Omega^2
-    Q = problem.q_ref + problem.q0 * u_q / l0
+    lin = config.linear_model(l0, problem.gains)
+    x = x[:, :len(lin.states)]
+    col = {name: x[:, i] for i, name in enumerate(lin.states)}
+    u = x @ lin.K.T                                   # inputs, metres per tau^2
+    dL = col["dL"]
+    Q = problem.q_ref + problem.q0 * u[:, lin.inputs.index("u_Q")] / l0
     q1, q2 = allocate_charges(Q)
-    return {"L": l0 + dL, "dL": dL, config.angles[0]: x[:, 0], config.angles[1]: x[:, 4],
-            "Q": Q, "q1": q1, "q2": q2, "cm_offset": np.zeros(len(dL))}
+    out = {"L": l0 + dL, "dL": dL, config.angles[0]: col[config.angles[0]],
+           config.angles[1]: col[config.angles[1]], "Q": Q, "q1": q1, "q2": q2,
+           "cm_offset": np.zeros(len(dL))}
+    m1, m2 = problem.masses
+    scale = m1 * m2 / (m1 + m2) * problem.omega**2                   # m/tau^2 -> N
+    for name in config.thrusters:
+        out[name] = u[:, lin.inputs.index(f"u_{name}")] * scale
+    return out
+
+
+def linear_run(problem, lin, x0):
+    """Propagate the linear model, with the rotating SRP disturbance when enabled.
+
+    Parameters
+    ----------
+    problem : coulomb_tether.dynamics.problem.Problem
+    lin : coulomb_tether.configurations.base.LinearModel
+    x0 : numpy.ndarray (6,)
+
+    Returns
+    -------
+    numpy.ndarray (k, n)
+        States at ``problem.tau`` (the disturbance states appended when present).
+    """
+    p = problem.p
+    a1, a2 = p[P_PERTURB1:P_PERTURB1 + 3], p[P_PERTURB2:P_PERTURB2 + 3]
+    if not (np.any(a1) or np.any(a2)):
+        return propagate_linear(lin.A, x0, problem.tau)
+    E = disturbance_input(problem.config, problem.l0)
+    da = (a1 - a2) * problem.l0                       # Omega^2 L0 -> m per tau^2
+    F = augmented_linear_system(lin.A, E, da)
+    return propagate_linear(F, np.concatenate([x0, [1.0, 0.0, 1.0]]), problem.tau)
 
 
 _ATTRS = {
@@ -137,7 +208,7 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
             progress(f"{name} model")
         if name == "linear":
             x0 = initial_state(problem, scenario.to_dict()["initial"])
-            data[name] = observe_linear(problem, propagate_linear(lin.A, x0, problem.tau))
+            data[name] = observe_linear(problem, linear_run(problem, lin, x0))
         else:
             data[name] = observe_nonlinear(problem, propagate(problem, engine=engine))
     return _dataset(scenario, problem, data)

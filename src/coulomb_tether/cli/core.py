@@ -171,6 +171,9 @@ def cmd_analyze(args):
     print(f"  Routh-Hurwitz       : {'stable' if d['hurwitz'] else 'NOT stable'}")
     for mode, v in d["decoupled"].items():
         print(f"  decoupled {mode:<9} : " + _poly_text(v["char_poly"]))
+    if "srp_offsets" in d:
+        print("  SRP offsets (linear): " + ", ".join(
+            f"{k} = {v:.4g}" for k, v in d["srp_offsets"].items()))
     if d["steady_state_offsets"]:
         print("  steady-state offsets: " + ", ".join(
             f"{k} = {v:.4g}" for k, v in d["steady_state_offsets"].items()))

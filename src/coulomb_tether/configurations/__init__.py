@@ -10,6 +10,8 @@ from ..errors import ScenarioError
 #: configuration name -> module name
 REGISTRY = {
     "radial": "radial",
+    "along-track": "along_track",
+    "orbit-normal": "orbit_normal",
 }
 
 

@@ -23,6 +23,7 @@ description = "orbit-radial (nadir) tether, 3-2-1 angles (psi, theta)"
 states = ("psi", "psi'", "dL", "dL'", "theta", "theta'")
 gain_names = ("C1", "C2")
 thrusters = ()                     #: thrust components used (none: charge only)
+thrust_code = 0                    #: p[9] code of the compiled thrust law (none)
 
 
 # ---------------------------------------------------------------------------
@@ -194,6 +195,11 @@ def angles_from_vector(r):
     x, y, z = r[..., 0], r[..., 1], r[..., 2]
     rho = np.hypot(x, y)
     return np.sqrt(rho**2 + z**2), np.arctan2(y, x), np.arctan2(-z, rho)
+
+
+def thrust_params(g):
+    """Thruster gains in the order of the engine's ``p[10:13]``: none (charge only)."""
+    return (0.0, 0.0, 0.0)
 
 
 # ---------------------------------------------------------------------------

@@ -7,19 +7,22 @@ from .equations import MODELS, linear_params
 
 
 def initial_state(problem, initial):
-    """Linear-model state (a1, a1', dL, dL', a2, a2') from [initial] (SI) values.
+    """Linear-model state from [initial] (SI) values, in the configuration's order.
+
+    The configuration declares its state names (``config.states``, e.g.
+    ``("psi", "psi'", "dL", "dL'", "theta", "theta'")``); a name ending in ``'`` is
+    the rate (per tau) of the deviation it names.
 
     Parameters
     ----------
     problem : coulomb_tether.dynamics.problem.Problem
-        Gives the configuration's angle names and Omega (rates become per tau).
+        Gives the configuration's state names and Omega (rates become per tau).
     initial : dict
         The resolved [initial] table: deviations (m, rad) and rates (m/s, rad/s).
     """
-    a1, a2 = problem.config.angles
     w = problem.omega
-    return np.array([initial[a1], initial[f"{a1}_rate"] / w, initial["dL"],
-                     initial["dL_rate"] / w, initial[a2], initial[f"{a2}_rate"] / w])
+    return np.array([initial[f"{s[:-1]}_rate"] / w if s.endswith("'") else initial[s]
+                     for s in problem.config.states])
 
 
 def propagate_linear(A, x0, tau, *, method="engine", rtol=1e-12, atol=1e-14):

@@ -13,7 +13,7 @@ import numpy as np
 from .. import constants
 from ..configurations import get_configuration
 from ..configurations.base import cartesian_from_spherical, charge_unit
-from .equations import NPARAM
+from .equations import NPARAM, P_GAINS, P_PERTURB1, P_PERTURB2, P_THRUST
 
 
 @dataclass(frozen=True)
@@ -120,6 +120,16 @@ def build(scenario):
     p[6] = 1.0
     p[7] = 0.0 if math.isinf(debye) else l0 / debye
     p[8] = 1.0 if scenario.plasma.screening == "yukawa" else 0.0
+    p[P_THRUST] = float(config.thrust_code)
+    p[P_GAINS:P_GAINS + 3] = config.thrust_params(g)
+    srp = scenario.to_dict().get("srp", {})
+    if srp.get("enabled", False):
+        from ..perturbations import srp_accelerations
+
+        a1, a2 = srp_accelerations(srp, (m1, m2))
+        scale = omega**2 * l0               # p[13:19] in units of Omega^2 L0
+        p[P_PERTURB1:P_PERTURB1 + 3] = a1 / scale
+        p[P_PERTURB2:P_PERTURB2 + 3] = a2 / scale
     y0 = initial_offsets(config, scenario.to_dict()["initial"], l0, omega, m1, m2)
     sim = scenario.simulation
     tau = np.linspace(0.0, sim.duration * omega, sim.samples)

@@ -1,0 +1,193 @@
+"""Differential solar radiation pressure on the two craft (Eq. 5.34, Section 5.4.3).
+
+SI units. The inertial frame is the one of the nonlinear engine: x along the chief
+position at t = 0, z along the chief orbit normal (the orbit is taken as the
+equatorial plane, Fig. 5.9). The Sun is fixed in this frame (the 3-day runs ignore the
+Earth's motion about it), at the elevation ``sun_elevation`` above the orbit plane on
+the +orbit-normal side and at the azimuth ``sun_azimuth`` from x.
+
+Eq. 5.34 reads ``r_s = -Cr A F / (m c) r / |r|^3`` with r from the Sun to the planet
+(in AU); with the leading minus sign the acceleration would point *towards* the Sun.
+Radiation pressure pushes away from the Sun, and the dissertation's offsets
+(-0.0255 rad, -0.2125 m) follow only with that direction (ERRATA), so here
+
+    a_i = Cr A_i F / (m_i c d^2) * (-s_hat),     d in AU, s_hat the unit Sun vector.
+
+Each craft shows the Sun a constant area (Section 5.4.3: cylinders of radius 0.5 m and
+height 1 m; craft 1 its 1 m^2 side, craft 2 its pi/4 m^2 end).
+"""
+
+import math
+
+import numpy as np
+
+from . import constants
+
+
+def sun_direction(elevation, azimuth=0.0):
+    """Unit vector from the formation to the Sun in the engine's inertial axes.
+
+    Parameters
+    ----------
+    elevation : float, rad
+        Angle of the Sun above the orbit plane (+orbit-normal side).
+    azimuth : float, rad
+        Angle of its projection on the orbit plane from the inertial x axis.
+
+    Returns
+    -------
+    numpy.ndarray (3,)
+    """
+    ce = math.cos(elevation)
+    return np.array([ce * math.cos(azimuth), ce * math.sin(azimuth), math.sin(elevation)])
+
+
+def srp_acceleration(area, mass, *, cr=constants.SRP_CR, flux=constants.SOLAR_FLUX,
+                     light_speed=constants.SRP_LIGHT_SPEED, distance=1.0,
+                     elevation=constants.SUN_ELEVATION, azimuth=0.0):
+    """Inertial solar-radiation-pressure acceleration of one craft (Eq. 5.34), m/s^2.
+
+    Parameters
+    ----------
+    area : float, m^2
+        Cross-section the craft shows the Sun.
+    mass : float, kg
+    cr : float
+        Radiation pressure coefficient (1: absorbing, 2: mirror).
+    flux : float, W/m^2
+        Solar flux at 1 AU.
+    light_speed : float, m/s
+    distance : float, AU
+        Sun distance.
+    elevation, azimuth : float, rad
+        Sun direction (:func:`sun_direction`).
+
+    Returns
+    -------
+    numpy.ndarray (3,)
+        Points away from the Sun (ERRATA, Eq. 5.34).
+    """
+    magnitude = cr * area * flux / (mass * light_speed * distance**2)
+    return -magnitude * sun_direction(elevation, azimuth)
+
+
+def srp_accelerations(srp, masses):
+    """Inertial SRP accelerations of craft 1 and 2 (m/s^2) from a resolved [srp] table.
+
+    Parameters
+    ----------
+    srp : dict
+        Keys ``areas`` (m^2, pair), ``cr``, ``flux`` (W/m^2), ``light_speed`` (m/s),
+        ``distance`` (AU), ``sun_elevation``, ``sun_azimuth`` (rad).
+    masses : (float, float), kg
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        Accelerations (3,) of craft 1 and craft 2 in the engine's inertial axes.
+    """
+    kw = dict(cr=srp["cr"], flux=srp["flux"], light_speed=srp["light_speed"],
+              distance=srp["distance"], elevation=srp["sun_elevation"],
+              azimuth=srp["sun_azimuth"])
+    return tuple(srp_acceleration(a, m, **kw) for a, m in zip(srp["areas"], masses))
+
+
+def disturbance_input(config, l_ref):
+    """Map a relative Hill-frame acceleration onto the linear model's state derivatives.
+
+    At the reference (angles zero, L = L_ref) the relative acceleration r'' splits as
+    ``r'' = J q''`` with ``J = [u, L u_a1, L u_a2]`` (the exact kinematics of
+    ``config``); the rows of ``J^-1`` give the (L, a1, a2) accelerations.
+
+    Parameters
+    ----------
+    config : configuration module
+    l_ref : float, m
+
+    Returns
+    -------
+    numpy.ndarray (6, 3)
+        ``E`` such that a constant relative acceleration ``a`` (m per tau^2, Hill axes)
+        adds ``E a`` to the linear model's ``x'``.
+    """
+    u, ua, ub, *_ = config.unit_vector_derivatives(0.0, 0.0)
+    Jinv = np.linalg.inv(np.column_stack([u, l_ref * ua, l_ref * ub]))
+    a1, a2 = config.angles
+    rows = {"dL'": Jinv[0], f"{a1}'": Jinv[1], f"{a2}'": Jinv[2]}
+    E = np.zeros((len(config.states), 3))
+    for i, state in enumerate(config.states):
+        if state in rows:
+            E[i] = rows[state]
+    return E
+
+
+def relative_disturbance(a1, a2, omega):
+    """Relative inertial acceleration ``a1 - a2`` in linear-model units (m per tau^2).
+
+    Parameters
+    ----------
+    a1, a2 : array (3,), m/s^2
+        Inertial accelerations of craft 1 and 2.
+    omega : float, rad/s
+    """
+    return (np.asarray(a1, dtype=float) - np.asarray(a2, dtype=float)) / omega**2
+
+
+def augmented_linear_system(A, E, da):
+    """The linear model driven by the rotating inertial disturbance, as ``z' = F z``.
+
+    In the Hill frame an inertially fixed relative acceleration ``da`` (m per tau^2)
+    reads ``(c da_X + s da_Y, -s da_X + c da_Y, da_Z)`` with ``c, s = cos tau, sin tau``.
+    Appending the states ``(c, s, 1)`` (``c' = -s``, ``s' = c``) makes the forced
+    model autonomous and exactly linear, so the same propagator integrates it.
+
+    Parameters
+    ----------
+    A : numpy.ndarray (n, n)
+        Closed-loop state matrix.
+    E : numpy.ndarray (n, 3)
+        :func:`disturbance_input`.
+    da : array (3,)
+        Relative inertial disturbance, m per tau^2 (:func:`relative_disturbance`).
+
+    Returns
+    -------
+    numpy.ndarray (n + 3, n + 3)
+        Start from ``[x0, 1, 0, 1]``.
+    """
+    n = A.shape[0]
+    F = np.zeros((n + 3, n + 3))
+    F[:n, :n] = A
+    dX, dY, dZ = (float(v) for v in da)
+    F[:n, n] = E @ np.array([dX, dY, 0.0])
+    F[:n, n + 1] = E @ np.array([dY, -dX, 0.0])
+    F[:n, n + 2] = E @ np.array([0.0, 0.0, dZ])
+    F[n, n + 1] = -1.0
+    F[n + 1, n] = 1.0
+    return F
+
+
+def constant_offsets(A, E, da, states):
+    """Steady-state offsets under the constant (orbit-normal) part of a disturbance.
+
+    The in-plane components rotate in the Hill frame at the orbit rate and only drive
+    oscillations; the orbit-normal component ``da_Z`` is constant and shifts the
+    equilibrium to ``x = -A^-1 E (0, 0, da_Z)`` (Eq. 5.37-5.38, derived from the model).
+
+    Parameters
+    ----------
+    A : numpy.ndarray (n, n)
+        Closed-loop state matrix.
+    E : numpy.ndarray (n, 3)
+    da : array (3,), m per tau^2
+    states : tuple of str
+        State names; rates (names ending in ``'``) are left out of the result.
+
+    Returns
+    -------
+    dict
+        State name -> offset (m or rad).
+    """
+    d = E @ np.array([0.0, 0.0, float(da[2])])
+    x = -np.linalg.solve(A, d)
+    return {s: float(v) + 0.0 for s, v in zip(states, x) if not s.endswith("'")}
