@@ -51,14 +51,14 @@ def observe_nonlinear(problem, y):
     o_t = np.cross(o_h, o_r)
     r_cm = np.stack([(r * o_r).sum(-1), (r * o_t).sum(-1), (r * o_h).sum(-1)], axis=-1)
     L, a1, a2 = config.angles_from_vector(r_cm)
-    L_rate = (r * rd).sum(1) / L
+    L_rate = (r * rd).sum(-1) / L
     g = problem.gains
     qn = problem.q_ref / problem.q0 - g["C1"] * (L - 1.0) - g["C2"] * L_rate
     Q = qn * problem.q0
     q1, q2 = allocate_charges(Q)
     out = {"L": L * l0, "dL": (L - 1.0) * l0, config.angles[0]: a1,
            config.angles[1]: a2, "Q": Q, "q1": q1, "q2": q2,
-           "cm_offset": np.linalg.norm(cm, axis=1) * l0}
+           "cm_offset": np.linalg.norm(cm, axis=-1) * l0}
     out.update(thrust_components(problem, r, rd))
     return out
 
@@ -85,13 +85,16 @@ def thrust_components(problem, r, rd):
     config = problem.config
     if not config.thrusters:
         return {}
+    shape = r.shape[:-1]
+    r, rd = r.reshape(-1, 3), rd.reshape(-1, 3)
     a = np.array([thrust_feedback(*r[k], *rd[k], problem.p) for k in range(len(r))])
     _, b1, b2 = config.angles_from_vector(r)
     body = np.array([config.dcm(x, y) for x, y in zip(b1, b2)])      # (k, 3, 3)
     m1, m2 = problem.masses
     scale = m1 * m2 / (m1 + m2) * problem.omega**2 * problem.l0     # a_T -> N
     comps = np.einsum("kij,kj->ki", body, a) * scale
-    return {f"F{i + 1}": comps[:, i] for i in range(3) if f"F{i + 1}" in config.thrusters}
+    return {f"F{i + 1}": comps[:, i].reshape(shape) for i in range(3)
+            if f"F{i + 1}" in config.thrusters}
 
 
 def observe_linear(problem, x):
