@@ -1,0 +1,144 @@
+"""Differential solar radiation pressure (Eq. 5.34, Sec. 5.4.3, ERRATA)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from coulomb_tether import ScenarioError, analyze, constants, load_scenario, simulate
+from coulomb_tether.analysis import srp_offsets
+from coulomb_tether.configurations import along_track, orbit_normal
+from coulomb_tether.dynamics.problem import build
+from coulomb_tether.perturbations import (disturbance_input, srp_acceleration,
+                                          sun_direction)
+
+OMEGA = constants.OMEGA_GEO
+EPS = math.radians(23 + 27 / 60)
+
+
+def _normal_accels():
+    """Orbit-normal SRP accelerations of craft 1, 2 by hand (m/s^2), away from the Sun."""
+    k = 1.3 * 1372.5398 / (150.0 * 2.997e8)
+    return -k * 1.0 * math.sin(EPS), -k * math.pi / 4 * math.sin(EPS)
+
+
+def test_acceleration_magnitude_and_direction():
+    a = srp_acceleration(1.0, 150.0)
+    assert np.linalg.norm(a) == pytest.approx(1.3 * 1372.5398 / (150 * 2.997e8), rel=1e-14)
+    s = sun_direction(EPS)
+    assert a @ s < 0 and np.allclose(np.cross(a, s), 0, atol=1e-22)   # away from the Sun
+    assert s[2] == pytest.approx(math.sin(EPS)) and s[2] > 0           # +orbit-normal side
+    # inverse square in the Sun distance (AU)
+    assert np.allclose(srp_acceleration(1.0, 150.0, distance=2.0), a / 4, rtol=1e-15)
+
+
+def test_engine_parameters_units(along_srp=None):
+    scn = load_scenario("along-track-srp")
+    p = build(scn).p
+    a1z, a2z = _normal_accels()
+    scale = OMEGA**2 * 25.0
+    assert p[15] == pytest.approx(a1z / scale, rel=1e-13)
+    assert p[18] == pytest.approx(a2z / scale, rel=1e-13)
+    # off by default
+    assert not np.any(build(load_scenario("along-track-regulation")).p[13:19])
+
+
+def test_offset_eq_537_along_track():
+    off = srp_offsets(load_scenario("along-track-srp"))
+    a1z, a2z = _normal_accels()
+    eq537 = (a1z - a2z) / (25.0 * OMEGA**2)          # m1 = m2
+    assert off["phi"] == pytest.approx(eq537, rel=1e-12)
+    assert round(off["phi"], 4) == -0.0255             # Sec. 5.4.3
+    assert off["psi"] == 0.0 and off["dL"] == 0.0       # decoupled from the normal force
+
+
+def test_offset_eq_538_orbit_normal():
+    off = srp_offsets(load_scenario("orbit-normal-srp"))
+    a1z, a2z = _normal_accels()
+    eq538 = (150.0 * a1z - 150.0 * a2z) / (3 * 150.0 * OMEGA**2)
+    assert off["dL"] == pytest.approx(eq538, rel=1e-12)
+    assert round(off["dL"], 4) == -0.2125              # Sec. 5.4.3
+    assert off["theta"] == 0.0 and off["phi"] == 0.0
+
+
+def test_offsets_unequal_masses_follow_the_relative_acceleration():
+    # the model's offset is (a1z - a2z) / (L Omega^2); the mass factors of Eq. 5.35-5.37
+    # (moment arms m1/M, m2/M swapped) only agree for equal masses
+    scn = load_scenario("along-track-srp").replace({"craft.mass": [100.0, 200.0]})
+    off = srp_offsets(scn)
+    k = 1.3 * 1372.5398 / 2.997e8 * math.sin(EPS)
+    a1z, a2z = -k * 1.0 / 100.0, -k * math.pi / 4 / 200.0
+    assert off["phi"] == pytest.approx((a1z - a2z) / (25.0 * OMEGA**2), rel=1e-12)
+    eq537 = (100 / 200 * a1z - 200 / 100 * a2z) / (25.0 * OMEGA**2)
+    assert abs(off["phi"] - eq537) > 0.1 * abs(off["phi"])
+    # orbit-normal with the charge stiffness C1: dL = (a1z - a2z) / ((3 + C1~) Omega^2)
+    scn = load_scenario("orbit-normal-srp").replace({"control.C1": 2.0})
+    a1z, a2z = _normal_accels()
+    assert srp_offsets(scn)["dL"] == pytest.approx((a1z - a2z) / (5 * OMEGA**2), rel=1e-12)
+
+
+def test_disturbance_input_matches_linear_model_structure():
+    # a relative acceleration along the tether moves dL; across it, the angles
+    E = disturbance_input(along_track, 25.0)
+    states = along_track.states
+    assert E[states.index("dL'"), 1] == pytest.approx(1.0)
+    assert E[states.index("psi'"), 0] == pytest.approx(-1 / 25.0)
+    assert E[states.index("phi'"), 2] == pytest.approx(1 / 25.0)
+    E = disturbance_input(orbit_normal, 25.0)
+    states = orbit_normal.states
+    assert E[states.index("dL'"), 2] == pytest.approx(1.0)
+    assert E[states.index("theta'"), 0] == pytest.approx(1 / 25.0)
+    assert E[states.index("phi'"), 1] == pytest.approx(-1 / 25.0)
+
+
+@pytest.mark.parametrize("name, var, quoted", [("along-track-srp", "phi", -0.0255),
+                                               ("orbit-normal-srp", "dL", -0.2125)])
+def test_analyze_json_and_simulated_offsets(run_cli, name, var, quoted):
+    code, out, _ = run_cli("analyze", name, "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert d["srp_offsets"][var] == pytest.approx(quoted, abs=5e-5)
+    ds = simulate(load_scenario(name))
+    last = ds.time >= float(ds.time[-1]) - 86400.0
+    lin = float(ds[var].sel(model="linear").where(last, drop=True).mean())
+    nl = float(ds[var].sel(model="nonlinear").where(last, drop=True).mean())
+    # the linear model, driven by the rotating disturbance, settles on the offset
+    assert lin == pytest.approx(d["srp_offsets"][var], rel=0.02)
+    # the nonlinear mean is close (Sec. 5.4.3); second-order coupling with the angles
+    # shifts the orbit-normal dL mean by about 30 %
+    assert nl == pytest.approx(quoted, rel=0.4)
+    assert np.sign(nl) == np.sign(quoted)
+
+
+def test_srp_bounded_states():
+    ds = simulate(load_scenario("along-track-srp"), model="nonlinear")
+    last = ds.time >= float(ds.time[-1]) - 86400.0
+    # psi oscillates (Fig. 5.10a: within +-0.05 rad); dL stays small
+    assert float(np.abs(ds.psi.where(last, drop=True)).max()) < 0.05
+    assert float(np.abs(ds.dL.where(last, drop=True)).max()) < 0.1
+
+
+@pytest.mark.parametrize("key, value, match", [
+    ("srp.cr", 3.0, r"srp\.cr"),
+    ("srp.cr", 0.0, r"srp\.cr"),
+    ("srp.areas", [1.0, -1.0], r"srp\.areas\[1\]"),
+    ("srp.areas", [1.0], r"srp\.areas"),
+    ("srp.flux", -1.0, r"srp\.flux"),
+    ("srp.distance", 0.0, r"srp\.distance"),
+    ("srp.light_speed", float("inf"), r"srp\.light_speed"),
+    ("srp.sun_elevation", 2.0, r"srp\.sun_elevation"),
+    ("srp.enabled", "yes", r"srp\.enabled"),
+    ("srp.albedo", 0.3, r"srp\.albedo: unknown key"),
+])
+def test_srp_parameters_validated(key, value, match):
+    with pytest.raises(ScenarioError, match=match):
+        load_scenario("along-track-srp").replace({key: value})
+
+
+def test_srp_round_trips_through_toml(tmp_path):
+    scn = load_scenario("orbit-normal-srp")
+    path = tmp_path / "s.toml"
+    path.write_text(scn.to_toml())
+    assert load_scenario(path) == scn
+    assert analyze(scn).to_dict()["srp_offsets"]["dL"] == pytest.approx(-0.2125, abs=5e-5)
