@@ -4,6 +4,7 @@ import importlib
 
 MODULES = [
     "radial",
+    "chapter5",
     "freespace",
     "electrostatics",
 ]
