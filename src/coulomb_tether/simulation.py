@@ -156,9 +156,9 @@ _ATTRS = {
     "q1": ("C", "charge of craft 1"),
     "q2": ("C", "charge of craft 2"),
     "cm_offset": ("m", "distance of the formation centre of mass from the chief"),
-    "F1": ("N", "thrust along b1"),
-    "F2": ("N", "thrust along b2"),
-    "F3": ("N", "thrust along b3"),
+    "F1": ("N", "thrust of craft 1 along b1 (craft 2: the opposite)"),
+    "F2": ("N", "thrust of craft 1 along b2 (craft 2: the opposite)"),
+    "F3": ("N", "thrust of craft 1 along b3 (craft 2: the opposite)"),
 }
 
 

@@ -143,7 +143,8 @@ def cmd_simulate(args):
     if args.plot:
         from ..figures.timeseries import time_histories
 
-        fig = time_histories(ds, ["dL", *angles, "q1"], title=scenario.title)
+        thrusts = [f for f in ("F1", "F2", "F3") if f in ds]
+        fig = time_histories(ds, ["dL", *angles, "q1", *thrusts], title=scenario.title)
         io.write_figure(fig, args.plot)
         print(f"  wrote {args.plot}")
     return 0
