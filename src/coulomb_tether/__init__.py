@@ -7,13 +7,46 @@ The public entry points are :func:`load_scenario`, :func:`simulate` and
 :func:`analyze`; the ``ctether`` command line is a thin layer over them.
 """
 
+import os as _os
+import sys as _sys
+
 from ._version import __version__
+
+
+def _configure_numba_cache():
+    """Key numba's on-disk cache by a digest of this package's sources.
+
+    numba invalidates a cached function only when its own file changes, not when a
+    function it inlines from another module does: an edit to the right-hand side
+    would otherwise keep running the old compiled engine. One cache folder per source
+    digest makes every change start from a clean cache. A user's NUMBA_CACHE_DIR wins.
+    """
+    if "NUMBA_CACHE_DIR" in _os.environ:
+        return
+    import hashlib
+    from pathlib import Path
+
+    here = Path(__file__).parent
+    digest = hashlib.sha1(__version__.encode())
+    for path in sorted(here.rglob("*.py")):
+        digest.update(path.relative_to(here).as_posix().encode())
+        digest.update(path.read_bytes())
+    root = Path(_os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    folder = str(root / "coulomb-tether" / "numba" / digest.hexdigest()[:16])
+    if "numba" in _sys.modules:
+        _sys.modules["numba"].config.CACHE_DIR = folder
+    else:
+        _os.environ["NUMBA_CACHE_DIR"] = folder
+
+
+_configure_numba_cache()
 
 _LAZY = {
     "load_scenario": ("scenario", "load_scenario"),
     "Scenario": ("scenario", "Scenario"),
     "simulate": ("simulation", "simulate"),
     "analyze": ("analysis", "analyze"),
+    "simulate_ensemble": ("ensemble", "simulate_ensemble"),
     "ScenarioError": ("errors", "ScenarioError"),
     "PhysicalEvent": ("errors", "PhysicalEvent"),
 }

@@ -14,7 +14,7 @@ from .configurations.along_track import thrust_law as _along_track_thrust
 from .configurations.orbit_normal import thrust_law as _orbit_normal_thrust
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def charge_feedback(L, L_rate, L_ref, L_ref_rate, q_ref, C1, C2):
     """Commanded charge product ``Q = Q_ref + dQ`` (Eq. 4.18, 4.20), nondimensional.
 
@@ -43,7 +43,7 @@ def allocate_charges(Q):
     return q1, np.sign(Q) * q1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def debye_factor(L, inv_debye, yukawa):
     """Screening factor of the Coulomb force at separation L (nondimensional).
 
@@ -59,7 +59,7 @@ def debye_factor(L, inv_debye, yukawa):
     return f
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def thrust_feedback(dx, dy, dz, ddx, ddy, ddz, p):
     """Relative thrust acceleration ``F / mu_red`` (Hill axes, nondimensional).
 

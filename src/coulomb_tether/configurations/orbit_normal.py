@@ -204,7 +204,7 @@ def angles_from_vector(r):
 # Thrust law in exact kinematics (compiled, nondimensional)
 # ---------------------------------------------------------------------------
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def thrust_law(x, y, z, vx, vy, vz, l_ref, k1, k2, k3):
     """Relative thrust acceleration ``F / mu_red`` of Eq. 5.25-5.26 in Hill axes.
 

@@ -59,7 +59,7 @@ D = np.ascontiguousarray(_dop.D, dtype=np.float64)     # (4, 16)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _stage(model, t, y, h, p, K, s, A, C, ytmp):
     n = y.size
     for i in range(n):
@@ -73,26 +73,29 @@ def _stage(model, t, y, h, p, K, s, A, C, ytmp):
     rhs(model, t + C[s] * h, ytmp, p, K[s])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _separation(y):
     return np.sqrt((y[0] - y[6]) ** 2 + (y[1] - y[7]) ** 2 + (y[2] - y[8]) ** 2)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _dense_eval(F, y_old, x, out):
+    # DOP853 dense output (Hairer's CONTD8): Horner in alternating x and 1 - x,
+    # unrolled so the component loop vectorises
     n = y_old.size
+    x1 = 1.0 - x
     for i in range(n):
-        acc = 0.0
-        for k in range(6, -1, -1):
-            acc += F[k, i]
-            if (6 - k) % 2 == 0:
-                acc *= x
-            else:
-                acc *= 1.0 - x
+        acc = F[6, i] * x
+        acc = (acc + F[5, i]) * x1
+        acc = (acc + F[4, i]) * x
+        acc = (acc + F[3, i]) * x1
+        acc = (acc + F[2, i]) * x
+        acc = (acc + F[1, i]) * x1
+        acc = (acc + F[0, i]) * x
         out[i] = acc + y_old[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
     """Integrate ``y' = rhs(t, y, p)`` from ``t_eval[0]``, sampling at ``t_eval``.
 
@@ -271,7 +274,7 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
     return 0, t, steps
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def integrate_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
                    t_stop, n_steps):
     """Run :func:`integrate` for each row of ``Y0`` and ``P`` in parallel.

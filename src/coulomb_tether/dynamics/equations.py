@@ -45,7 +45,7 @@ NPARAM = 19
 P_THRUST, P_GAINS, P_PERTURB1, P_PERTURB2 = 9, 10, 13, 16
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def gravity_difference(x, y, z, Rn):
     """Differential gravity of an offset (x, y, z) from the chief, in Hill axes.
 
@@ -59,7 +59,7 @@ def gravity_difference(x, y, z, Rn):
     return -x + c * (Rn + x), -y + c * y, -z + c * z
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
     """Coulomb acceleration factor ``Q f(L) / L^3`` for r = rho1 - rho2 (and r')."""
     L = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -68,7 +68,7 @@ def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
     return Q * debye_factor(L, p[7], p[8] != 0.0) / (L * L * L)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _relative_craft(y, k, ax, ay, az, Rn, dy):
     gx, gy, gz = gravity_difference(y[k], y[k + 1], y[k + 2], Rn)
     dy[k] = y[k + 3]
@@ -79,7 +79,7 @@ def _relative_craft(y, k, ax, ay, az, Rn, dy):
     dy[k + 5] = gz + az
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def rhs_relative(t, y, p, dy):
     """Encke form in the rotating Hill frame: ``dy = f(t, y)``."""
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
@@ -94,7 +94,7 @@ def rhs_relative(t, y, p, dy):
                     w2 * (s * dz + tz) + e2z, p[0], dy)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _perturbations_hill(t, p):
     """The inertially fixed perturbing accelerations of both craft in Hill axes.
 
@@ -110,7 +110,7 @@ def _perturbations_hill(t, p):
             c * a[3] + sn * a[4], -sn * a[3] + c * a[4], a[5])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _inertial_craft(y, k, ax, ay, az, mu, dy):
     r = math.sqrt(y[k] ** 2 + y[k + 1] ** 2 + y[k + 2] ** 2)
     a = -mu / (r * r * r)
@@ -122,7 +122,7 @@ def _inertial_craft(y, k, ax, ay, az, mu, dy):
     dy[k + 5] = a * y[k + 2] + az
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def rhs_inertial(t, y, p, dy):
     """Cowell form of Eq. 4.48 in inertial axes: ``dy = f(t, y)``, mu = Rn^3."""
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
@@ -148,7 +148,7 @@ def rhs_inertial(t, y, p, dy):
                     w2 * (s * dz + tz) + a2[2], mu, dy)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def rhs_linear(t, y, p, dy):
     """Linear model ``y' = A y`` with ``p = [n, A.ravel()]``."""
     n = y.size
@@ -163,7 +163,7 @@ def rhs_linear(t, y, p, dy):
 MODELS = {"relative": 0, "inertial": 1, "linear": 2}
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def rhs(model, t, y, p, dy):
     """Right-hand side of model ``model`` (a code of :data:`MODELS`).
 

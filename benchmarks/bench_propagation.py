@@ -1,0 +1,258 @@
+"""Propagation benchmarks W1 (single run) and W2 (ensemble), side by side in one run.
+
+W1: Table 4.1 radial regulation, nonlinear, 3 days, L/psi/theta at 2001 samples.
+W2: 1,024 runs with randomised initial conditions (dL0 in [-1, 1] m, angles in
+    [-0.1, 0.1] rad), every run's state at the same 2001 samples.
+
+Engines, all measured here, now:
+- ours:     coulomb_tether's compiled DOP853 engine, Encke relative form (the default
+            of ``simulate``), parallel over runs for W2;
+- baseline: ``scipy.integrate.solve_ivp(DOP853, rtol=atol=1e-12)`` with a NumPy
+            right-hand side in the inertial (Cowell) form of Eq. 4.48, SI units: the
+            floor every user can write;
+- heyoka:   the Taylor integrator on the same relative form, scaled, when the
+            optional ``bench`` extra is installed (``pip install -e .[bench]``).
+Errors are against the extended-precision reference of
+``coulomb_tether.dynamics.reference`` (80-bit GBS extrapolation, independent RHS).
+
+    python benchmarks/bench_propagation.py           # full size (by hand)
+    python benchmarks/bench_propagation.py --small   # what CI runs
+"""
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import coulomb_tether as ct
+from coulomb_tether import constants
+from coulomb_tether.dynamics import engine
+from coulomb_tether.dynamics.equations import MODELS, to_inertial, to_relative
+from coulomb_tether.dynamics.problem import build, initial_offsets
+from coulomb_tether.dynamics.reference import propagate_reference
+from coulomb_tether.simulation import observe_nonlinear
+
+
+def _best(fn, repeat):
+    best, result = np.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, result
+
+
+# --------------------------------------------------------------------- engines
+
+def ours(problem):
+    out = np.empty((problem.tau.size, 12))
+    engine.integrate(MODELS["relative"], problem.y0, problem.p, problem.tau, problem.rtol,
+                     problem.atol, 0.0, 10_000_000, out)
+    return out
+
+
+def scipy_baseline(problem):
+    """solve_ivp DOP853 at rtol = atol = 1e-12 on a NumPy Cowell RHS, SI units."""
+    from scipy.integrate import solve_ivp
+
+    m1, m2 = problem.masses
+    M = m1 + m2
+    l0, w = problem.l0, problem.omega
+    mu = (problem.rn * l0) ** 3 * w**2
+    kc = constants.K_C
+    qref, C1, C2 = problem.q_ref, problem.gains["C1"] * w**2, problem.gains["C2"] * w
+    qscale = m1 * m2 * l0**2 / (M * kc)
+
+    def rhs(t, y):
+        r1, v1, r2, v2 = y[0:3], y[3:6], y[6:9], y[9:12]
+        d = r1 - r2
+        L = np.linalg.norm(d)
+        Ld = d @ (v1 - v2) / L
+        Q = qref + qscale * (-C1 * (L - l0) - C2 * Ld)          # Eq. 4.18, 4.20
+        a = kc * Q / L**3
+        return np.concatenate([v1, -mu * r1 / np.linalg.norm(r1) ** 3 + a * d / m1,
+                               v2, -mu * r2 / np.linalg.norm(r2) ** 3 - a * d / m2])
+
+    scale = np.tile(np.repeat([l0, l0 * w], 3), 2)       # nondimensional -> SI
+    y0 = to_inertial(0.0, problem.y0, problem.rn) * scale
+    t = problem.tau / w
+    sol = solve_ivp(rhs, (t[0], t[-1]), y0, method="DOP853", t_eval=t, rtol=1e-12,
+                    atol=1e-12)
+    y = sol.y.T / scale
+    return to_relative(problem.tau, y, problem.rn)
+
+
+def heyoka_available():
+    try:
+        import heyoka  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def heyoka_integrator(problem):
+    """A heyoka Taylor integrator for the Encke form (nondimensional, order-one state)."""
+    import heyoka as hy
+
+    p = problem.p
+    Rn, w1, w2, qref, C1, C2, lref = (float(v) for v in p[:7])
+    st = hy.make_vars(*[f"y{i}" for i in range(12)])
+    x1, v1, x2, v2 = st[0:3], st[3:6], st[6:9], st[9:12]
+    r = [a - b for a, b in zip(x1, x2)]
+    rd = [a - b for a, b in zip(v1, v2)]
+    L = hy.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
+    Ld = (r[0] * rd[0] + r[1] * rd[1] + r[2] * rd[2]) / L
+    s = (qref - C1 * (L - lref) - C2 * Ld) / L**3
+
+    def craft(x, v, wc):
+        q = (2.0 * Rn * x[0] + x[0] ** 2 + x[1] ** 2 + x[2] ** 2) / Rn**2
+        sq = hy.sqrt(1.0 + q)
+        c = q * (sq**2 + sq + 1.0) / ((sq + 1.0) * sq**3)
+        g = [-x[0] + c * (Rn + x[0]), -x[1] + c * x[1], -x[2] + c * x[2]]
+        return [v[0], v[1], v[2],
+                2.0 * v[1] + x[0] + g[0] + wc * s * r[0],
+                -2.0 * v[0] + x[1] + g[1] + wc * s * r[1],
+                g[2] + wc * s * r[2]]
+
+    f = craft(x1, v1, w1) + craft(x2, v2, -w2)
+    return hy.taylor_adaptive(list(zip(st, f)), list(problem.y0), compact_mode=False)
+
+
+def heyoka_run(ta, problem):
+    ta.time = 0.0
+    ta.state[:] = problem.y0
+    return ta.propagate_grid(problem.tau)[5]
+
+
+# ------------------------------------------------------------------- workloads
+
+def _errors(problem, y, ref):
+    o = observe_nonlinear(problem, y)
+    return (np.abs(o["L"] - ref["L"]).max(),
+            max(np.abs(o["psi"] - ref["psi"]).max(), np.abs(o["theta"] - ref["theta"]).max()))
+
+
+def w1(small):
+    scn = ct.load_scenario("radial-regulation")
+    if small:
+        scn = scn.replace({"simulation.duration": 43200.0, "simulation.samples": 201})
+    problem = build(scn)
+    ours(problem)                                          # compile / load cache
+    t0 = time.perf_counter()
+    y_ref, ref_err = propagate_reference(problem)
+    t_ref = time.perf_counter() - t0
+    ref = observe_nonlinear(problem, y_ref.astype(float))
+    rows = []
+    t_ours, y = _best(lambda: ours(problem), 5 if small else 20)
+    rows.append(("ours (numba DOP853, Encke)", t_ours, *_errors(problem, y, ref)))
+    t_sp, y = _best(lambda: scipy_baseline(problem), 1 if small else 3)
+    rows.append(("baseline (solve_ivp DOP853 1e-12, NumPy, Cowell)", t_sp,
+                 *_errors(problem, y, ref)))
+    if heyoka_available():
+        ta = heyoka_integrator(problem)
+        heyoka_run(ta, problem)
+        t_hy, y = _best(lambda: heyoka_run(ta, problem), 5 if small else 20)
+        rows.append(("heyoka (Taylor, Encke)", t_hy, *_errors(problem, y, ref)))
+    print(f"W1: Table 4.1, {scn.simulation.duration / 86400:g} days, {problem.tau.size} "
+          f"samples (reference: 80-bit GBS, {t_ref:.1f} s, step error {ref_err:.1e})")
+    print(f"  {'engine':<50} {'time':>10} {'vs baseline':>12} {'max|dL err|':>12} "
+          f"{'max|angle err|':>14}")
+    for name, t, eL, ea in rows:
+        print(f"  {name:<50} {t * 1e3:8.3f} ms {t_sp / t:11.1f}x {eL:12.2e} {ea:14.2e}")
+    ok = t_sp / t_ours >= 100 and rows[0][2] <= 1e-10 and rows[0][3] <= 1e-11
+    print(f"  bar (>= 100x, L <= 1e-10 m, angles <= 1e-11 rad): {'met' if ok else 'NOT met'}")
+    return rows
+
+
+def _ensemble_inputs(problem, scn, n, seed=2026):
+    rng = np.random.default_rng(seed)
+    base = scn.to_dict()["initial"]
+    Y0 = np.empty((n, 12))
+    for i in range(n):
+        v = dict(base, dL=rng.uniform(-1, 1), psi=rng.uniform(-0.1, 0.1),
+                 theta=rng.uniform(-0.1, 0.1))
+        Y0[i] = initial_offsets(problem.config, v, problem.l0, problem.omega,
+                                *problem.masses)
+    return Y0
+
+
+def _many(problem, Y0, threads):
+    import numba
+
+    n = Y0.shape[0]
+    P = np.broadcast_to(problem.p, (n, problem.p.size)).copy()
+    out = np.empty((n, problem.tau.size, 12))
+    s, ts, ns = np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64)
+    previous = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        engine.integrate_many(MODELS["relative"], Y0, P, problem.tau, problem.rtol,
+                              problem.atol, np.zeros(n), 10_000_000, out, s, ts, ns)
+    finally:
+        numba.set_num_threads(previous)
+    return out
+
+
+def w2(small):
+    import numba
+
+    scn = ct.load_scenario("radial-regulation")
+    n = 64 if small else 1024
+    problem = build(scn)
+    Y0 = _ensemble_inputs(problem, scn, n)
+    cores = numba.config.NUMBA_NUM_THREADS
+    _many(problem, Y0[:2], cores)
+    t_par, par = _best(lambda: _many(problem, Y0, cores), 2 if small else 3)
+    t_ser, ser = _best(lambda: _many(problem, Y0, 1), 1)
+    identical = np.array_equal(par, ser)
+    # the baseline is timed on a few runs and scaled (it is ~100x slower)
+    k = 2 if small else 8
+    t_sp = _best(lambda: [scipy_baseline(_with_y0(problem, y)) for y in Y0[:k]], 1)[0] / k
+    print(f"W2: {n} runs x {problem.tau.size} samples, {cores} threads")
+    print(f"  ours parallel : {n / t_par:9.0f} runs/s ({t_par:.3f} s); serial "
+          f"{n / t_ser:.0f} runs/s; parallel == serial bit for bit: {identical}")
+    print(f"  baseline      : {1 / t_sp:9.1f} runs/s (serial, from {k} runs); ratio "
+          f"{t_sp * n / t_par:.0f}x")
+    if heyoka_available():
+        ta = heyoka_integrator(problem)
+        t_hy = _best(lambda: [heyoka_run(ta, _with_y0(problem, y)) for y in Y0], 1)[0]
+        print(f"  heyoka        : {n / t_hy:9.0f} runs/s (one integrator, serial)")
+    print(f"  bar (>= 5000 runs/s, identical): "
+          f"{'met' if n / t_par >= 5000 and identical else 'NOT met'}")
+    return n / t_par, identical
+
+
+def _with_y0(problem, y0):
+    from dataclasses import replace
+
+    return replace(problem, y0=np.asarray(y0, dtype=float))
+
+
+def cold_start():
+    """Wall time of a second ``ctether simulate radial-regulation`` (cache warm)."""
+    cmd = [sys.executable, "-m", "coulomb_tether.cli", "simulate", "radial-regulation"]
+    env = dict(os.environ)
+    subprocess.run(cmd, check=True, capture_output=True, env=env)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True, env=env)
+    dt = time.perf_counter() - t0
+    print(f"cold start: second 'ctether simulate radial-regulation' took {dt:.2f} s "
+          f"(bar < 2 s: {'met' if dt < 2 else 'NOT met'})")
+    return dt
+
+
+def main(small=False):
+    if not heyoka_available():
+        print("heyoka not installed: its rows are skipped (pip install -e '.[bench]')")
+    w1(small)
+    w2(small)
+    cold_start()
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--small", action="store_true", help="CI size")
+    main(parser.parse_args().small)

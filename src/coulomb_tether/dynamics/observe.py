@@ -1,0 +1,163 @@
+"""Compiled observation of the two-craft state: the relative vector in the Hill frame
+of the formation centre of mass.
+
+L and the configuration angles are defined in the Hill frame of the formation centre
+of mass (o_r along its position, o_h along its orbital angular momentum). This module
+projects each sample of the relative-form state onto that frame, in compiled code, and
+runs integration and observation together for ensembles so that no (runs, samples, 12)
+array is ever held. Nondimensional units as in :mod:`coulomb_tether.dynamics.equations`.
+
+Channels of an observation (last axis, :data:`CHANNELS`), in SI units: L, dL (m), the
+configuration's two angles (rad), the commanded charge product Q (C^2), the charges
+q1, q2 (C) and the distance of the centre of mass from the chief (m). The angles come
+from the configuration's exact kinematics (:func:`angles` dispatches on the
+configuration code p[9]); the charge follows the simulation's feedback law from the
+exact separation and separation rate.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .engine import integrate
+
+CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset")
+NCHAN = len(CHANNELS)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _cross(ax, ay, az, bx, by, bz):
+    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def angles(code, x, y, z):
+    """Exact (a1, a2) of configuration ``code`` from the relative vector (Hill axes).
+
+    Code 0, radial: 3-2-1 angles of Eq. 4.9, ``psi = atan2(y, x)``,
+    ``theta = atan2(-z, hypot(x, y))`` (the same as ``radial.angles_from_vector``).
+    """
+    if code == 0.0:
+        return math.atan2(y, x), math.atan2(-z, math.hypot(x, y))
+    return np.nan, np.nan
+
+
+#: configuration codes :func:`angles` knows
+ANGLE_CODES = (0,)
+
+
+@njit(cache=True, error_model="numpy")
+def observe_sample(y, p, m1, m2, l0, q0, out):
+    """Observe one relative-form state ``y`` (12,) into the channels ``out`` (SI)."""
+    Rn = p[0]
+    M = m1 + m2
+    rx, ry, rz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
+    vx, vy, vz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
+    cx = (m1 * y[0] + m2 * y[6]) / M
+    cy = (m1 * y[1] + m2 * y[7]) / M
+    cz = (m1 * y[2] + m2 * y[8]) / M
+    cvx = (m1 * y[3] + m2 * y[9]) / M
+    cvy = (m1 * y[4] + m2 * y[10]) / M
+    cvz = (m1 * y[5] + m2 * y[11]) / M
+    px, py, pz = cx + Rn, cy, cz
+    # inertial velocity of the centre of mass in rotating axes: rho' + e_z x r
+    ux, uy, uz = cvx - py, cvy + px, cvz
+    n = math.sqrt(px * px + py * py + pz * pz)
+    orx, ory, orz = px / n, py / n, pz / n
+    hx, hy, hz = _cross(px, py, pz, ux, uy, uz)
+    nh = math.sqrt(hx * hx + hy * hy + hz * hz)
+    ohx, ohy, ohz = hx / nh, hy / nh, hz / nh
+    otx, oty, otz = _cross(ohx, ohy, ohz, orx, ory, orz)
+    xr = rx * orx + ry * ory + rz * orz
+    yr = rx * otx + ry * oty + rz * otz
+    zr = rx * ohx + ry * ohy + rz * ohz
+    L = math.sqrt(xr * xr + yr * yr + zr * zr)
+    L_rate = (rx * vx + ry * vy + rz * vz) / math.sqrt(rx * rx + ry * ry + rz * rz)
+    a1, a2 = angles(p[9], xr, yr, zr)
+    Q = (p[3] - p[4] * (L - 1.0) - p[5] * L_rate) * q0
+    q1 = math.sqrt(abs(Q))
+    out[0] = L * l0
+    out[1] = (L - 1.0) * l0
+    out[2] = a1
+    out[3] = a2
+    out[4] = Q
+    out[5] = q1
+    out[6] = q1 if Q > 0 else (-q1 if Q < 0 else 0.0)
+    out[7] = math.sqrt(cx * cx + cy * cy + cz * cz) * l0
+
+
+@njit(cache=True, error_model="numpy")
+def observe(y, p, m1, m2, l0, q0, out):
+    """Observe every sample of ``y`` (k, 12) into ``out`` (k, channels)."""
+    for k in range(y.shape[0]):
+        observe_sample(y[k], p, m1, m2, l0, q0, out[k])
+
+
+@njit(cache=True, error_model="numpy")
+def inertial_to_relative_sample(tau, y, Rn, out):
+    """One inertial state (12,) at time ``tau`` -> relative-form state ``out``."""
+    c, s = math.cos(tau), math.sin(tau)
+    for k in (0, 6):
+        X, Y = y[k], y[k + 1]
+        VX, VY = y[k + 3], y[k + 4]
+        x = c * X + s * Y
+        yy = -s * X + c * Y
+        out[k] = x - Rn
+        out[k + 1] = yy
+        out[k + 2] = y[k + 2]
+        out[k + 3] = c * VX + s * VY + yy
+        out[k + 4] = -s * VX + c * VY - x
+        out[k + 5] = y[k + 5]
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales,
+                           inertial, obs, status, t_stop, n_steps):
+    """Integrate each run and observe its samples, in parallel over runs.
+
+    ``scales`` is ``(m1, m2, l0, q0)`` (kg, kg, m, C^2). ``obs`` (runs, channels,
+    samples) receives the channels, one contiguous series per channel; samples after a run stopped are
+    NaN. ``inertial`` says the states are inertial (converted before observing).
+    Runs are independent: the result does not depend on the number of threads.
+    """
+    n_samples = t_eval.size
+    for k in prange(Y0.shape[0]):
+        buf = np.empty((n_samples, 12))
+        s, ts, ns = integrate(model, Y0[k], P[k], t_eval, rtol, atol, contact[k],
+                              max_steps, buf)
+        status[k] = s
+        t_stop[k] = ts
+        n_steps[k] = ns
+        Rn = P[k, 0]
+        rel = np.empty(12)
+        row = np.empty(NCHAN)
+        for j in range(n_samples):
+            if s != 0 and t_eval[j] > ts:
+                for c in range(NCHAN):
+                    obs[k, c, j] = np.nan
+                continue
+            if inertial:
+                inertial_to_relative_sample(t_eval[j], buf[j], Rn, rel)
+                observe_sample(rel, P[k], scales[0], scales[1], scales[2], scales[3], row)
+            else:
+                observe_sample(buf[j], P[k], scales[0], scales[1], scales[2], scales[3], row)
+            for c in range(NCHAN):
+                obs[k, c, j] = row[c]
+
+
+
+def named(problem, ch, axis=-1):
+    """Map channel arrays to the dataset's variable names (angles by configuration).
+
+    Parameters
+    ----------
+    problem : coulomb_tether.dynamics.problem.Problem
+    ch : numpy.ndarray
+        Channels along ``axis``.
+    axis : int
+        The channel axis.
+    """
+    a1, a2 = problem.config.angles
+    names = {"a1": a1, "a2": a2}
+    return {names.get(c, c): np.take(ch, i, axis=axis) for i, c in enumerate(CHANNELS)}

@@ -1,0 +1,198 @@
+"""Ensembles: many nonlinear runs of one scenario with varied initial conditions.
+
+``simulate_ensemble(scenario, initial)`` integrates every run with the compiled engine
+in parallel (numba threads over runs). Runs are independent and deterministic, so the
+result does not depend on the number of threads: parallel equals serial bit for bit.
+
+Memory stays bounded: runs are integrated in chunks, and with ``reduce="summary"``
+each chunk's time histories are reduced to per-run statistics before the next chunk,
+so 1e5 runs need only one chunk of samples at a time.
+
+Failure policy: a run that collides, becomes non-finite or fails to integrate does not
+stop the ensemble; its ``status`` and ``message`` record what happened and when, and
+its samples after the event are NaN.
+"""
+
+import numpy as np
+import xarray as xr
+
+from ._version import __version__
+from .dynamics import engine as _engine
+from .dynamics.equations import MODELS, to_inertial
+from .dynamics.observe import ANGLE_CODES, NCHAN, integrate_observe_many, named
+from .dynamics.problem import build, initial_offsets
+from .errors import ScenarioError
+
+#: per-run statistics of ``reduce="summary"`` (over the last ``tail`` of the run)
+SUMMARY = ("final", "max_abs_tail", "rms_tail")
+
+
+def _initial_arrays(scenario, initial):
+    base = scenario.to_dict()["initial"]
+    arrays, n = {}, None
+    for dotted, values in initial.items():
+        table, _, key = dotted.partition(".")
+        if table != "initial" or key not in base:
+            raise ScenarioError(dotted, "expected an 'initial.*' key of this configuration; "
+                                "valid keys are: " + ", ".join(f"initial.{k}" for k in base))
+        values = np.asarray(values, dtype=float)
+        if values.ndim != 1:
+            raise ScenarioError(dotted, "expected a one-dimensional array of values")
+        if not np.all(np.isfinite(values)):
+            raise ScenarioError(dotted, "all values must be finite")
+        if n is not None and values.size != n:
+            raise ScenarioError(dotted, f"has {values.size} values, the other keys {n}")
+        n = values.size
+        arrays[key] = values
+    if not n:
+        raise ScenarioError("initial", "give at least one 'initial.*' array with one or "
+                            "more values")
+    return arrays, n
+
+
+def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
+                      threads=None, max_bytes=2 * 1024**3, progress=None):
+    """Run the nonlinear model of ``scenario`` for N sets of initial conditions.
+
+    Parameters
+    ----------
+    scenario : Scenario or str
+        Template scenario (built-in name, TOML path or Scenario).
+    initial : dict
+        ``{"initial.dL": array (N,), "initial.psi": array (N,), ...}`` in the SI units
+        of the [initial] table; keys not given keep the scenario's value.
+    reduce : {"none", "summary"}
+        ``"none"``: every run's time histories (dimensions ``run``, ``time``).
+        ``"summary"``: per-run statistics only (``stat`` = final value, max |x| and RMS
+        over the last ``tail`` fraction of the run), bounded memory for any N.
+    tail : float
+        Fraction of the run used by the tail statistics (0 < tail <= 1).
+    chunk : int
+        Runs integrated together; bounds the memory of the samples in flight.
+    threads : int, optional
+        numba threads (default: numba's default, all cores).
+    max_bytes : int
+        Refuse ``reduce="none"`` when the output would exceed this many bytes.
+    progress : callable, optional
+        Called with the number of runs done after each chunk.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``run`` dimension; the scenario's output variables (``L``, ``dL``, angles,
+        ``Q``, ``q1``, ``q2``, ``cm_offset``), the varied initial values, and ``status``,
+        ``message``, ``t_stop`` (s) per run.
+    """
+    from .scenario import load_scenario
+
+    scenario = load_scenario(scenario)
+    if reduce not in ("none", "summary"):
+        raise ScenarioError("reduce", "expected 'none' or 'summary'", reduce)
+    if not 0.0 < tail <= 1.0:
+        raise ScenarioError("tail", "must be in (0, 1]", tail)
+    arrays, n = _initial_arrays(scenario, initial)
+    problem = build(scenario)
+    if int(problem.p[9]) not in ANGLE_CODES:
+        raise ScenarioError("configuration", "ensembles do not yet observe this "
+                            "configuration's angles in compiled code",
+                            scenario.configuration)
+    samples = problem.tau.size
+    if reduce == "none" and n * samples * 8 * 8 > max_bytes:  # 8 variables of 8 bytes
+        raise ScenarioError("reduce", f"{n} runs x {samples} samples would need "
+                            f"{n * samples * 64 / 1024**3:.1f} GiB; use reduce='summary' "
+                            "or fewer simulation.samples", reduce)
+    base = scenario.to_dict()["initial"]
+    m1, m2 = problem.masses
+    dynamics = problem.dynamics
+    contact = (problem.radii[0] + problem.radii[1]) / problem.l0
+    time = problem.time
+    tail_mask = time >= time[-1] * (1.0 - tail) - 1e-9 * time[-1]
+    status = np.zeros(n, dtype=np.int64)
+    t_stop = np.zeros(n)
+    n_steps = np.zeros(n, dtype=np.int64)
+    results = {}
+    previous = _set_threads(threads)
+    try:
+        for start in range(0, n, chunk):
+            stop = min(start + chunk, n)
+            k = stop - start
+            Y0 = np.empty((k, 12))
+            for i in range(k):
+                values = dict(base)
+                values.update({key: arr[start + i] for key, arr in arrays.items()})
+                Y0[i] = initial_offsets(problem.config, values, problem.l0, problem.omega,
+                                        m1, m2)
+            if dynamics == "inertial":
+                Y0 = to_inertial(0.0, Y0, problem.rn)
+            P = np.broadcast_to(problem.p, (k, problem.p.size)).copy()
+            ch = np.empty((k, NCHAN, samples))
+            s, ts, ns = (np.empty(k, dtype=np.int64), np.empty(k), np.empty(k, dtype=np.int64))
+            integrate_observe_many(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
+                                   problem.atol, np.full(k, contact), 10_000_000,
+                                   np.array([m1, m2, problem.l0, problem.q0]),
+                                   dynamics == "inertial", ch, s, ts, ns)
+            status[start:stop], t_stop[start:stop], n_steps[start:stop] = s, ts, ns
+            obs = named(problem, ch, axis=1)
+            for var, values in obs.items():
+                if reduce == "none":
+                    results.setdefault(var, np.empty((n, samples)))[start:stop] = values
+                else:
+                    results.setdefault(var, np.empty((n, len(SUMMARY))))[start:stop] = \
+                        _summary(values, tail_mask)
+            if progress is not None:
+                progress(stop)
+    finally:
+        _set_threads(previous)
+    return _dataset(scenario, problem, arrays, results, status, t_stop, n_steps, reduce, tail)
+
+
+def _set_threads(threads):
+    import numba
+
+    previous = numba.get_num_threads()
+    if threads is not None:
+        if threads < 1 or threads > numba.config.NUMBA_NUM_THREADS:
+            raise ScenarioError("threads", f"must be between 1 and "
+                                f"{numba.config.NUMBA_NUM_THREADS}", threads)
+        numba.set_num_threads(int(threads))
+    return previous
+
+
+def _summary(values, tail_mask):
+    final = values[:, -1]
+    t = values[:, tail_mask]
+    return np.stack([final, np.nanmax(np.abs(t), axis=1) if t.size else final,
+                     np.sqrt(np.nanmean(t**2, axis=1)) if t.size else np.abs(final)], axis=1)
+
+
+def _dataset(scenario, problem, arrays, results, status, t_stop, n_steps, reduce, tail):
+    from .simulation import _ATTRS
+
+    n = status.size
+    coords = {"run": ("run", np.arange(n))}
+    if reduce == "none":
+        dims = ("run", "time")
+        coords["time"] = ("time", problem.time, {"units": "s"})
+    else:
+        dims = ("run", "stat")
+        coords["stat"] = ("stat", list(SUMMARY))
+    data = {}
+    for var, values in results.items():
+        unit, long_name = _ATTRS[var]
+        data[var] = (dims, values, {"units": unit, "long_name": long_name})
+    for key, values in arrays.items():
+        unit = "m" if key.startswith("dL") else "rad"
+        unit = f"{unit}/s" if key.endswith("_rate") else unit
+        data[f"initial_{key}"] = (("run",), values, {"units": unit,
+                                                     "long_name": f"initial {key}"})
+    messages = np.array([_engine.STATUS[int(s)] for s in status], dtype=object)
+    data["status"] = (("run",), status, {"long_name": "0 finished, 1 collision, "
+                                         "2 non-finite, 3 step underflow, 4 too many steps"})
+    data["message"] = (("run",), messages.astype(str))
+    data["t_stop"] = (("run",), t_stop / problem.omega, {"units": "s",
+                                                        "long_name": "time the run ended"})
+    data["n_steps"] = (("run",), n_steps, {"long_name": "accepted integrator steps"})
+    attrs = {"scenario": scenario.to_toml(), "coulomb_tether_version": __version__,
+             "configuration": scenario.configuration, "reduce": reduce,
+             "tail_fraction": tail, "omega": problem.omega}
+    return xr.Dataset(data, coords=coords, attrs=attrs)

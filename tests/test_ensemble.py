@@ -1,0 +1,71 @@
+"""Ensembles: parallel == serial bit for bit, equal to single runs, bounded memory."""
+
+import numpy as np
+import pytest
+
+from coulomb_tether import ScenarioError, simulate, simulate_ensemble
+
+
+@pytest.fixture(scope="module")
+def short(table41):
+    return table41.replace({"simulation.duration": 43200.0, "simulation.samples": 301})
+
+
+@pytest.fixture(scope="module")
+def inputs():
+    rng = np.random.default_rng(11)
+    n = 24
+    return {"initial.dL": rng.uniform(-1, 1, n), "initial.psi": rng.uniform(-0.1, 0.1, n),
+            "initial.theta": rng.uniform(-0.1, 0.1, n)}
+
+
+def test_parallel_equals_serial_bit_for_bit(short, inputs):
+    par = simulate_ensemble(short, inputs, threads=2, chunk=7)
+    ser = simulate_ensemble(short, inputs, threads=1, chunk=24)
+    for var in ("L", "psi", "theta", "Q", "q1", "cm_offset"):
+        assert np.array_equal(par[var].values, ser[var].values), var
+
+
+def test_ensemble_member_equals_single_run(short, inputs):
+    ens = simulate_ensemble(short, inputs)
+    for k in (0, 13):
+        one = simulate(short.replace({key: float(v[k]) for key, v in inputs.items()}),
+                       model="nonlinear")
+        for var in ("L", "dL", "psi", "theta", "Q", "q1", "q2", "cm_offset"):
+            ref = one[var].values      # same engine; observables rounded differently
+            assert np.allclose(ens[var].values[k], ref, rtol=1e-12,
+                               atol=1e-12 * np.abs(ref).max()), var
+    assert (ens.status == 0).all() and (ens.message == "finished").all()
+    assert np.array_equal(ens.initial_dL.values, inputs["initial.dL"])
+    assert ens.L.dims == ("run", "time") and ens.L.attrs["units"] == "m"
+
+
+def test_summary_reduction(short, inputs):
+    full = simulate_ensemble(short, inputs)
+    summ = simulate_ensemble(short, inputs, reduce="summary", tail=0.2)
+    assert summ.dL.dims == ("run", "stat")
+    tail = full.time >= full.time[-1] * 0.8 - 1e-6
+    assert np.allclose(summ.dL.sel(stat="final"), full.dL.isel(time=-1))
+    assert np.allclose(summ.dL.sel(stat="max_abs_tail"),
+                       np.abs(full.dL.where(tail, drop=True)).max("time"))
+
+
+def test_memory_guard_and_bad_input(short):
+    with pytest.raises(ScenarioError, match="reduce='summary'"):
+        simulate_ensemble(short, {"initial.dL": np.zeros(10)}, max_bytes=1000)
+    with pytest.raises(ScenarioError, match=r"^initial\.phi"):
+        simulate_ensemble(short, {"initial.phi": [0.1]})
+    with pytest.raises(ScenarioError, match="values"):
+        simulate_ensemble(short, {"initial.dL": [0.1, 0.2], "initial.psi": [0.1]})
+    with pytest.raises(ScenarioError, match="finite"):
+        simulate_ensemble(short, {"initial.dL": [np.nan]})
+
+
+def test_failures_are_recorded_not_raised(short):
+    ens = simulate_ensemble(short, {"initial.dL_rate": [0.0, -1.0, 0.0]})
+    assert list(ens.status.values) == [0, 1, 0]
+    assert ens.message.values[1] == "collision"
+    t = float(ens.t_stop[1])
+    assert 15.0 < t < 40.0
+    assert np.isnan(ens.L.values[1][ens.time.values > t]).all()
+    assert np.isfinite(ens.L.values[0]).all()
