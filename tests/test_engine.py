@@ -84,3 +84,15 @@ def test_dense_output_matches_stepping_to_samples(table41):
 
         sub = replace(problem, tau=np.array([0.0, problem.tau[k]]))
         assert np.allclose(propagate(sub)[-1], dense[k], rtol=0, atol=1e-11)
+
+
+@pytest.mark.parametrize("name, code", [("radial", 0), ("along-track", 1), ("orbit-normal", 2)])
+def test_compiled_angles_equal_configuration_kinematics(name, code):
+    from coulomb_tether.configurations import get_configuration
+    from coulomb_tether.dynamics.observe import angles
+
+    config = get_configuration(name)
+    rng = np.random.default_rng(code)
+    for r in rng.normal(size=(200, 3)):
+        _, a1, a2 = config.angles_from_vector(r)
+        assert angles(float(code), *r) == pytest.approx((a1, a2), abs=1e-15)

@@ -13,6 +13,7 @@ import xarray as xr
 
 from ._version import __version__
 from .control import allocate_charges, thrust_feedback
+from .dynamics.observe import NCHAN, named, observe
 from .dynamics.linear import initial_state, propagate_linear
 from .dynamics.problem import build
 from .dynamics.equations import P_PERTURB1, P_PERTURB2
@@ -29,36 +30,21 @@ def observe_nonlinear(problem, y):
     L and the angles are taken in the Hill frame of the formation centre of mass
     (o_r along the centre-of-mass position, o_h along its orbital angular momentum),
     through the configuration's exact kinematics; the charge follows the same feedback
-    law as the simulation, from the exact separation and separation rate.
+    law as the simulation, from the exact separation and separation rate. The work is
+    done by the compiled observer that the ensembles use
+    (:mod:`coulomb_tether.dynamics.observe`); thrusts are added here.
 
     Returns
     -------
     dict of numpy.ndarray, SI units
     """
-    config, l0, Rn = problem.config, problem.l0, problem.rn
-    m1, m2 = problem.masses
-    M = m1 + m2
-    y = np.asarray(y)
+    y = np.ascontiguousarray(y, dtype=float)
+    flat = y.reshape(-1, 12)
+    ch = np.empty((flat.shape[0], NCHAN))
+    observe(flat, problem.p, *problem.masses, problem.l0, problem.q0, ch)
+    out = named(problem, ch.reshape(y.shape[:-1] + (NCHAN,)))
     r = y[..., 0:3] - y[..., 6:9]
     rd = y[..., 3:6] - y[..., 9:12]
-    cm = (m1 * y[..., 0:3] + m2 * y[..., 6:9]) / M
-    cm_d = (m1 * y[..., 3:6] + m2 * y[..., 9:12]) / M
-    pos = cm + np.array([Rn, 0.0, 0.0])
-    vel = cm_d + np.stack([-pos[..., 1], pos[..., 0], np.zeros(pos.shape[:-1])], axis=-1)
-    o_r = pos / np.linalg.norm(pos, axis=-1, keepdims=True)
-    h = np.cross(pos, vel)
-    o_h = h / np.linalg.norm(h, axis=-1, keepdims=True)
-    o_t = np.cross(o_h, o_r)
-    r_cm = np.stack([(r * o_r).sum(-1), (r * o_t).sum(-1), (r * o_h).sum(-1)], axis=-1)
-    L, a1, a2 = config.angles_from_vector(r_cm)
-    L_rate = (r * rd).sum(-1) / L
-    g = problem.gains
-    qn = problem.q_ref / problem.q0 - g["C1"] * (L - 1.0) - g["C2"] * L_rate
-    Q = qn * problem.q0
-    q1, q2 = allocate_charges(Q)
-    out = {"L": L * l0, "dL": (L - 1.0) * l0, config.angles[0]: a1,
-           config.angles[1]: a2, "Q": Q, "q1": q1, "q2": q2,
-           "cm_offset": np.linalg.norm(cm, axis=-1) * l0}
     out.update(thrust_components(problem, r, rd))
     return out
 

@@ -35,16 +35,21 @@ def _cross(ax, ay, az, bx, by, bz):
 def angles(code, x, y, z):
     """Exact (a1, a2) of configuration ``code`` from the relative vector (Hill axes).
 
-    Code 0, radial: 3-2-1 angles of Eq. 4.9, ``psi = atan2(y, x)``,
-    ``theta = atan2(-z, hypot(x, y))`` (the same as ``radial.angles_from_vector``).
+    Each branch is the compiled twin of its configuration's ``angles_from_vector``
+    (a test holds them equal). Code 0, radial: 3-2-1 angles of Eq. 4.9.
     """
     if code == 0.0:
         return math.atan2(y, x), math.atan2(-z, math.hypot(x, y))
+    if code == 1.0:      # along-track 3-1 angles: r = L (-s psi c phi, c psi c phi, s phi)
+        return math.atan2(-x, y), math.atan2(z, math.hypot(x, y))
+    if code == 2.0:      # orbit-normal 2-1 angles: r = L (s th c phi, -s phi, c th c phi)
+        return math.atan2(x, z), math.atan2(-y, math.hypot(x, z))
     return np.nan, np.nan
 
 
-#: configuration codes :func:`angles` knows
-ANGLE_CODES = (0,)
+#: configuration codes :func:`angles` knows (p[9]: radial 0, along-track 1,
+#: orbit-normal 2, as the thrust laws of :func:`coulomb_tether.control.thrust_feedback`)
+ANGLE_CODES = (0, 1, 2)
 
 
 @njit(cache=True, error_model="numpy")
