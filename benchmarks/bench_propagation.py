@@ -29,7 +29,7 @@ import numpy as np
 
 import coulomb_tether as ct
 from coulomb_tether import constants
-from coulomb_tether.dynamics import engine
+from coulomb_tether.dynamics import engine, taylor
 from coulomb_tether.dynamics.equations import MODELS, to_inertial, to_relative
 from coulomb_tether.dynamics.problem import build, initial_offsets
 from coulomb_tether.dynamics.reference import propagate_reference
@@ -86,45 +86,15 @@ def scipy_baseline(problem):
 
 
 def heyoka_available():
-    try:
-        import heyoka  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    return taylor.available()
 
 
 def heyoka_integrator(problem):
-    """A heyoka Taylor integrator for the Encke form (nondimensional, order-one state)."""
-    import heyoka as hy
-
-    p = problem.p
-    Rn, w1, w2, qref, C1, C2, lref = (float(v) for v in p[:7])
-    st = hy.make_vars(*[f"y{i}" for i in range(12)])
-    x1, v1, x2, v2 = st[0:3], st[3:6], st[6:9], st[9:12]
-    r = [a - b for a, b in zip(x1, x2)]
-    rd = [a - b for a, b in zip(v1, v2)]
-    L = hy.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
-    Ld = (r[0] * rd[0] + r[1] * rd[1] + r[2] * rd[2]) / L
-    s = (qref - C1 * (L - lref) - C2 * Ld) / L**3
-
-    def craft(x, v, wc):
-        q = (2.0 * Rn * x[0] + x[0] ** 2 + x[1] ** 2 + x[2] ** 2) / Rn**2
-        sq = hy.sqrt(1.0 + q)
-        c = q * (sq**2 + sq + 1.0) / ((sq + 1.0) * sq**3)
-        g = [-x[0] + c * (Rn + x[0]), -x[1] + c * x[1], -x[2] + c * x[2]]
-        return [v[0], v[1], v[2],
-                2.0 * v[1] + x[0] + g[0] + wc * s * r[0],
-                -2.0 * v[0] + x[1] + g[1] + wc * s * r[1],
-                g[2] + wc * s * r[2]]
-
-    f = craft(x1, v1, w1) + craft(x2, v2, -w2)
-    return hy.taylor_adaptive(list(zip(st, f)), list(problem.y0), compact_mode=False)
+    return taylor.integrator(problem)
 
 
 def heyoka_run(ta, problem):
-    ta.time = 0.0
-    ta.state[:] = problem.y0
-    return ta.propagate_grid(problem.tau)[5]
+    return taylor.propagate(problem, ta)[0]
 
 
 # ------------------------------------------------------------------- workloads

@@ -157,7 +157,7 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
         A scenario, a built-in name or a TOML path.
     model : {"both", "linear", "nonlinear"}
         Which models to run.
-    engine : {"numba", "scipy"}
+    engine : {"numba", "scipy", "heyoka"}
         Propagation engine of the nonlinear model (see
         :func:`coulomb_tether.dynamics.propagate.propagate`).
     progress : callable, optional

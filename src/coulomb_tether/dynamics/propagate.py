@@ -5,12 +5,14 @@ the time (s) it happened: collision (separation below the sum of the radii),
 non-finite state, or the integrator's own failure message.
 """
 
+import warnings
+
 import numpy as np
 from ..errors import CollisionError, IntegrationError, NonFiniteStateError
 from . import engine as _engine
 from .equations import MODELS, rhs, to_inertial, to_relative
 
-ENGINES = ("numba", "scipy")
+ENGINES = ("numba", "scipy", "heyoka")
 MAX_STEPS = 10_000_000
 
 
@@ -20,10 +22,12 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
     Parameters
     ----------
     problem : coulomb_tether.dynamics.problem.Problem
-    engine : {"numba", "scipy"}
+    engine : {"numba", "scipy", "heyoka"}
         ``"numba"``: the compiled DOP853 engine (:mod:`coulomb_tether.dynamics.engine`);
         ``"scipy"``: :func:`scipy.integrate.solve_ivp` with the same method, kept as an
-        independent reference.
+        independent reference; ``"heyoka"``: the optional Taylor integrator
+        (:mod:`coulomb_tether.dynamics.taylor`), falling back to ``"numba"`` with a
+        warning when heyoka is not installed.
     rtol, atol : float, optional
         Override the problem's tolerances (nondimensional state).
     dynamics : {"relative", "inertial"}, optional
@@ -41,7 +45,23 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
     """
     if engine == "scipy":
         return propagate_scipy(problem, rtol=rtol, atol=atol, dynamics=dynamics)
-    if engine != "numba":
+    if engine == "heyoka":
+        from . import taylor
+
+        if not taylor.available():
+            warnings.warn("engine='heyoka' needs the optional heyoka package "
+                          "(pip install 'coulomb-tether[bench]'); using the compiled "
+                          "DOP853 engine instead", RuntimeWarning, stacklevel=3)
+        elif not taylor.supports(problem):
+            raise ValueError("engine = 'heyoka': covers charge control without "
+                             "thrusters, perturbations or plasma; use engine='numba'")
+        else:
+            y, outcome = taylor.propagate(problem)
+            if y.shape[0] != problem.tau.size or not np.isfinite(y).all():
+                raise IntegrationError(problem.tau[min(y.shape[0], problem.tau.size) - 1]
+                                       / problem.omega, f"heyoka stopped: {outcome}")
+            return y
+    elif engine != "numba":
         raise ValueError(f"engine = {engine!r}: expected one of {ENGINES}")
     dynamics = dynamics or problem.dynamics
     rtol = problem.rtol if rtol is None else rtol
