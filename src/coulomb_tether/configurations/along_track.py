@@ -23,12 +23,13 @@ tau = Omega t with lengths in metres and angles in radians (as Eq. 4.43).
 """
 
 import math
+import sys
 
 import numpy as np
 from numba import njit
 
 from .. import constants
-from .base import LinearModel
+from .base import build_linear_model, initial_fields_for
 
 name = "along-track"
 angles = ("psi", "phi")            #: kinematic angles (a1, a2) of q = (L, a1, a2)
@@ -65,14 +66,7 @@ def control_fields():
 
 def initial_fields():
     """The [initial] keys: deviations from the reference and their rates (SI)."""
-    from ..fields import Field
-
-    fields = {}
-    for key, unit in (("dL", "m"), ("psi", "rad"), ("phi", "rad")):
-        fields[key] = Field("float", default=0.0, unit=unit, doc=f"initial {key}")
-        fields[f"{key}_rate"] = Field("float", default=0.0, unit=f"{unit}/s",
-                                      doc=f"initial d({key})/dt")
-    return fields
+    return initial_fields_for(angles)
 
 
 #: direct gain -> design parameter that may replace it
@@ -312,9 +306,8 @@ def linear_model(l_ref, g):
     g : dict
         Tilde gains.
     """
-    A0, B, K = (np.array(m, dtype=float) for m in linear_entries(l_ref, g))
-    return LinearModel(A0=A0, B=B, K=K, states=states, inputs=("u_Q", "u_F1", "u_F3"),
-                       coupled=(0, 1, 2, 3), decoupled={"phi": (4, 5)})
+    return build_linear_model(sys.modules[__name__], l_ref, g, inputs=("u_Q", "u_F1", "u_F3"),
+                              decoupled={"phi": (4, 5)})
 
 
 def steady_state_offsets(l_ref, g):

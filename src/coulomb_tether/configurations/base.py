@@ -130,3 +130,40 @@ def cartesian_from_spherical(config, q, qdot):
     r = L * u
     rdot = qdot[0] * u + L * (ua * qdot[1] + ub * qdot[2])
     return r, rdot
+
+
+def initial_fields_for(angle_names):
+    """The [initial] fields of a configuration: dL, its angles, and their rates (SI).
+
+    Parameters
+    ----------
+    angle_names : tuple of str
+        The configuration's two angle names.
+    """
+    from ..fields import Field
+
+    fields = {}
+    for key, unit in (("dL", "m"),) + tuple((a, "rad") for a in angle_names):
+        fields[key] = Field("float", default=0.0, unit=unit, doc=f"initial {key}")
+        fields[f"{key}_rate"] = Field("float", default=0.0, unit=f"{unit}/s",
+                                      doc=f"initial d({key})/dt")
+    return fields
+
+
+def build_linear_model(config, l_ref, g, *, inputs, decoupled):
+    """A :class:`LinearModel` from ``config.linear_entries`` (coupled states 0-3).
+
+    Parameters
+    ----------
+    config : configuration module
+    l_ref : float, m
+    g : dict
+        Tilde gains.
+    inputs : tuple of str
+        Input names (columns of B).
+    decoupled : dict
+        Decoupled mode name -> state indices.
+    """
+    A0, B, K = (np.array(m, dtype=float) for m in config.linear_entries(l_ref, g))
+    return LinearModel(A0=A0, B=B, K=K, states=config.states, inputs=inputs,
+                       coupled=(0, 1, 2, 3), decoupled=decoupled)

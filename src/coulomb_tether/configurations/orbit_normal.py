@@ -23,12 +23,13 @@ model (tau = Omega t, lengths in metres, angles in radians).
 """
 
 import math
+import sys
 
 import numpy as np
 from numba import njit
 
 from .. import constants
-from .base import LinearModel, charge_unit
+from .base import build_linear_model, charge_unit, initial_fields_for
 
 name = "orbit-normal"
 angles = ("theta", "phi")          #: kinematic angles (a1, a2) of q = (L, a1, a2)
@@ -64,14 +65,7 @@ def control_fields():
 
 def initial_fields():
     """The [initial] keys: deviations from the reference and their rates (SI)."""
-    from ..fields import Field
-
-    fields = {}
-    for key, unit in (("dL", "m"), ("theta", "rad"), ("phi", "rad")):
-        fields[key] = Field("float", default=0.0, unit=unit, doc=f"initial {key}")
-        fields[f"{key}_rate"] = Field("float", default=0.0, unit=f"{unit}/s",
-                                      doc=f"initial d({key})/dt")
-    return fields
+    return initial_fields_for(angles)
 
 
 def check_scenario(data):
@@ -302,9 +296,8 @@ def linear_model(l_ref, g):
     g : dict
         Tilde gains.
     """
-    A0, B, K = (np.array(m, dtype=float) for m in linear_entries(l_ref, g))
-    return LinearModel(A0=A0, B=B, K=K, states=states, inputs=("u_Q", "u_F1", "u_F2"),
-                       coupled=(0, 1, 2, 3), decoupled={"dL": (4, 5)})
+    return build_linear_model(sys.modules[__name__], l_ref, g, inputs=("u_Q", "u_F1", "u_F2"),
+                              decoupled={"dL": (4, 5)})
 
 
 def steady_state_offsets(l_ref, g):

@@ -9,12 +9,13 @@ SI units except the linear model, which uses tau = Omega t (Eq. 4.42).
 """
 
 import math
+import sys
 from decimal import Decimal, getcontext
 
 import numpy as np
 
 from .. import constants
-from .base import LinearModel, charge_unit
+from .base import build_linear_model, charge_unit, initial_fields_for
 
 name = "radial"
 angles = ("psi", "theta")          #: (coupled, decoupled) angle names
@@ -47,14 +48,7 @@ def control_fields():
 
 def initial_fields():
     """The [initial] keys: deviations from the reference and their rates (SI)."""
-    from ..fields import Field
-
-    fields = {}
-    for key, unit in (("dL", "m"), ("psi", "rad"), ("theta", "rad")):
-        fields[key] = Field("float", default=0.0, unit=unit, doc=f"initial {key}")
-        fields[f"{key}_rate"] = Field("float", default=0.0, unit=f"{unit}/s",
-                                      doc=f"initial d({key})/dt")
-    return fields
+    return initial_fields_for(angles)
 
 
 def check_scenario(data):
@@ -237,10 +231,16 @@ def linear_entries(l_ref, g):
 
 
 def linear_model(l_ref, g):
-    """The closed-loop :class:`LinearModel` for reference length ``l_ref`` (m)."""
-    A0, B, K = (np.array(m, dtype=float) for m in linear_entries(l_ref, g))
-    return LinearModel(A0=A0, B=B, K=K, states=states, inputs=("u_Q",),
-                       coupled=(0, 1, 2, 3), decoupled={"theta": (4, 5)})
+    """The closed-loop :class:`LinearModel` for reference length ``l_ref`` (m).
+
+    Parameters
+    ----------
+    l_ref : float, m
+    g : dict
+        Tilde gains.
+    """
+    return build_linear_model(sys.modules[__name__], l_ref, g, inputs=("u_Q",),
+                              decoupled={"theta": (4, 5)})
 
 
 
