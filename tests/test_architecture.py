@@ -4,7 +4,6 @@ import ast
 import importlib
 import inspect
 import pathlib
-import pkgutil
 
 import coulomb_tether
 

@@ -66,6 +66,9 @@ BAD = [
     ({"simulation.dynamics": "magic"}, "simulation.dynamics", "unknown value"),
     ({"control.n": 12.0}, "control.n", "not both"),
     ({"simulation.samples": 10.5}, "simulation.samples", "integer"),
+    ({"simulation.samples": 1}, "simulation.samples", "between 2 and"),
+    ({"initial.dL": -24.0}, "initial.dL", "would touch"),
+    ({"orbit.omega": 1.0}, "orbit.omega", "inside the Earth"),
 ]
 
 
@@ -165,3 +168,21 @@ def test_cli_set_override(run_cli):
     assert code == 0 and "Routh-Hurwitz" in err
     code, _, err = run_cli("analyze", "radial-regulation", "--set", "craft.mass=[1.0,-2.0]")
     assert code == 2 and "craft.mass[1]" in err
+
+
+def test_scenario_pickles_and_copies(table41):
+    import copy
+    import pickle
+
+    assert pickle.loads(pickle.dumps(table41)) == table41
+    assert copy.deepcopy(table41) == table41 and copy.copy(table41) == table41
+
+
+def test_cli_bad_plot_path_writes_nothing(tmp_path, run_cli):
+    nc = tmp_path / "r.nc"
+    code, _, err = run_cli("simulate", "radial-regulation", "--out", str(nc),
+                           "--plot", str(tmp_path / "r.xyz"))
+    assert code == 2 and "--plot" in err and len(err.strip().splitlines()) == 1
+    assert not nc.exists()
+    code, _, err = run_cli("simulate", "radial-regulation", "--out", str(tmp_path))
+    assert code == 2 and "--out" in err

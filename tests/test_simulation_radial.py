@@ -1,5 +1,6 @@
 """Nonlinear and linear simulation of the radial tether (Table 4.1, Fig. 4.5)."""
 
+
 import warnings
 
 import numpy as np
@@ -146,15 +147,27 @@ def test_unstable_gains_warn(table41):
                  model="linear")
 
 
-def test_debye_option_changes_force_as_eq_42(table41):
-    # with shielding the steady charge must grow by exp(L/lambda) to hold the formation
-    short = table41.replace({"plasma.debye_length": 200.0, "initial.theta": 0.0,
-                             "initial.psi": 0.0, "initial.dL": 0.0,
-                             "simulation.duration": 3600.0})
-    ds = simulate(short, model="nonlinear")
-    # the controller compensates with a steady dL offset: Q_ref exp(-L/ld) falls short
-    # by (1 - exp(-25/200)) of the needed product; dL grows toward the new balance
-    assert float(np.abs(ds.dL).max()) > 1e-3
+@pytest.mark.parametrize("screening, factor", [
+    ("dissertation", np.exp(-25.0 / 200.0)),                       # Eq. 4.2
+    ("yukawa", np.exp(-25.0 / 200.0) * (1 + 25.0 / 200.0))])
+def test_debye_screening_is_compensated_at_the_reference(table41, screening, factor):
+    scn = table41.replace({"plasma.debye_length": 200.0, "plasma.screening": screening,
+                           "initial.theta": 0.0, "initial.psi": 0.0, "initial.dL": 0.0,
+                           "simulation.duration": 3600.0})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ds = simulate(scn, model="nonlinear")
+    # a warning that the linear model omits the screening gradient, when it matters
+    assert any("Debye screening" in str(w.message) for w in caught) == (factor < 0.95)
+    # the reference charge grows by 1/f(L_ref) so that the screened force holds the
+    # equilibrium: starting on it, the formation stays there
+    vacuum = table41.replace({"initial.theta": 0.0})
+    from coulomb_tether.configurations import radial
+
+    q_vac = radial.q_ref(150.0, 150.0, 25.0, table41.orbit.omega)
+    assert ds.attrs["Q_ref"] == pytest.approx(q_vac / factor, rel=1e-12)
+    assert float(np.abs(ds.dL).max()) < 1e-6
+    assert vacuum.plasma.debye_length == np.inf
 
 
 def test_netcdf_round_trip(fig45, tmp_path):

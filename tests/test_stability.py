@@ -75,7 +75,7 @@ def test_routh_general_polynomials():
     rng = np.random.default_rng(7)
     for _ in range(300):
         n = rng.integers(1, 8)
-        roots = rng.normal(size=n) + 1j * 0
+
         # real polynomial from random conjugate pairs and reals
         pairs = rng.normal(size=(n // 2, 2))
         r = list(rng.normal(size=n - 2 * (n // 2)))

@@ -4,13 +4,12 @@ Everything is asked of the scenario's configuration model; the characteristic
 polynomial is ``det(s I - A)`` of its closed-loop matrix, not a typed-in formula.
 """
 
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .stability.polynomials import char_poly
-from .stability.routh import StabilityWarning, first_column, hurwitz
+from .stability.routh import check_gains, first_column
 
 
 @dataclass(frozen=True)
@@ -111,10 +110,7 @@ def analyze(scenario):
     l0, omega = scenario.reference.L0, scenario.orbit.omega
     g = config.gains(scenario.to_dict()["control"])
     coeffs = char_poly(config, l0, g)
-    ok = hurwitz(coeffs)
-    if not ok:
-        warnings.warn(f"gains {g} fail the Routh-Hurwitz test: the linearised closed loop "
-                      "is not asymptotically stable", StabilityWarning, stacklevel=2)
+    ok = check_gains(coeffs, g)
     model = config.linear_model(l0, g)
     decoupled = {}
     for mode in model.decoupled:

@@ -9,6 +9,9 @@ K_C = 8.99e9
 #: Earth's gravitational parameter mu = G M_e, m^3 / s^2.
 MU_EARTH = 3.986004418e14
 
+#: Equatorial radius of the Earth, m (orbit sanity checks only).
+R_EARTH = 6.378137e6
+
 #: Orbit rate of the geostationary chief orbit used throughout, rad/s (Table 4.1).
 OMEGA_GEO = 7.2915e-5
 

@@ -88,6 +88,8 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
     scenario = load_scenario(scenario)
     if reduce not in ("none", "summary"):
         raise ScenarioError("reduce", "expected 'none' or 'summary'", reduce)
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise ScenarioError("chunk", "must be a positive integer (runs per batch)", chunk)
     if not 0.0 < tail <= 1.0:
         raise ScenarioError("tail", "must be in (0, 1]", tail)
     arrays, n = _initial_arrays(scenario, initial)

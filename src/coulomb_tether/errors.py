@@ -42,12 +42,6 @@ class CollisionError(PhysicalEvent):
     kind = "collision"
 
 
-class ChargeSaturationError(PhysicalEvent):
-    """A craft's commanded charge exceeded its limit and the policy is to stop."""
-
-    kind = "charge saturation"
-
-
 class NonFiniteStateError(PhysicalEvent):
     """The state became NaN or infinite."""
 

@@ -5,7 +5,6 @@ place, so an interrupted or failed write never leaves a half-written output.
 """
 
 import contextlib
-import json
 import os
 import tempfile
 from pathlib import Path
@@ -43,11 +42,6 @@ def write_text(path, text):
     """Write ``text`` to ``path`` atomically (UTF-8)."""
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
-
-
-def write_json(path, obj):
-    """Write ``obj`` as indented JSON to ``path`` atomically."""
-    write_text(path, json.dumps(obj, indent=2) + "\n")
 
 
 def provenance(scenario_toml=None, **extra):

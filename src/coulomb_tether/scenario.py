@@ -231,7 +231,25 @@ def validate(data):
         _check_srp(out["srp"])
 
         get_configuration(top["configuration"]).check_scenario(out)
+        _check_physical(out)
     return out
+
+
+def _check_physical(out):
+    """Checks across tables: a separation the craft can have, a usable orbit, samples."""
+    r1, r2 = out["craft"]["radius"]
+    L = out["reference"]["L0"] + out["initial"]["dL"]
+    if not L > r1 + r2:
+        raise ScenarioError("initial.dL", f"gives an initial separation L0 + dL = {L:g} m "
+                            f"not above r1 + r2 = {r1 + r2:g} m (the craft would touch)",
+                            out["initial"]["dL"])
+    radius = constants.chief_radius(out["orbit"]["omega"], out["orbit"]["mu"])
+    if radius <= constants.R_EARTH:
+        raise ScenarioError("orbit.omega", f"puts the chief orbit at {radius / 1e3:.0f} km, "
+                            "inside the Earth (radius 6378 km)", out["orbit"]["omega"])
+    samples = out["simulation"]["samples"]
+    if not 2 <= samples <= 10_000_000:
+        raise ScenarioError("simulation.samples", "must be between 2 and 10000000", samples)
 
 
 def _check_srp(srp):
@@ -360,6 +378,10 @@ class Scenario:
 
     def __setattr__(self, key, value):
         raise AttributeError("scenarios are immutable; use Scenario.replace()")
+
+    def __reduce__(self):
+        # pickling, copy and deepcopy go through validation again (sweeps, Dask)
+        return (Scenario, (self._data,))
 
     def __eq__(self, other):
         return isinstance(other, Scenario) and self._key == other._key

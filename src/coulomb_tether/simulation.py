@@ -19,7 +19,8 @@ from .dynamics.problem import build
 from .dynamics.equations import P_PERTURB1, P_PERTURB2
 from .dynamics.propagate import propagate
 from .perturbations import augmented_linear_system, disturbance_input
-from .stability.routh import StabilityWarning, hurwitz
+from .stability.polynomials import char_poly
+from .stability.routh import check_gains
 
 MODELS = ("linear", "nonlinear")
 
@@ -95,7 +96,8 @@ def observe_linear(problem, x):
     col = {name: x[:, i] for i, name in enumerate(lin.states)}
     u = x @ lin.K.T                                   # inputs, metres per tau^2
     dL = col["dL"]
-    Q = problem.q_ref + problem.q0 * u[:, lin.inputs.index("u_Q")] / l0
+    # commanded like the nonlinear controller: Q_ref and dQ divided by the Debye factor
+    Q = problem.q_ref + problem.q0 * u[:, lin.inputs.index("u_Q")] / l0 / problem.screening
     q1, q2 = allocate_charges(Q)
     out = {"L": l0 + dL, "dL": dL, config.angles[0]: col[config.angles[0]],
            config.angles[1]: col[config.angles[1]], "Q": Q, "q1": q1, "q2": q2,
@@ -124,11 +126,12 @@ def linear_run(problem, lin, x0):
     p = problem.p
     a1, a2 = p[P_PERTURB1:P_PERTURB1 + 3], p[P_PERTURB2:P_PERTURB2 + 3]
     if not (np.any(a1) or np.any(a2)):
-        return propagate_linear(lin.A, x0, problem.tau)
+        return propagate_linear(lin.A, x0, problem.tau, rtol=problem.rtol, atol=problem.atol)
     E = disturbance_input(problem.config, problem.l0)
     da = (a1 - a2) * problem.l0                       # Omega^2 L0 -> m per tau^2
     F = augmented_linear_system(lin.A, E, da)
-    return propagate_linear(F, np.concatenate([x0, [1.0, 0.0, 1.0]]), problem.tau)
+    return propagate_linear(F, np.concatenate([x0, [1.0, 0.0, 1.0]]), problem.tau,
+                            rtol=problem.rtol, atol=problem.atol)
 
 
 _ATTRS = {
@@ -186,10 +189,11 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
                             "'ctether bangbang', not simulated", scenario.configuration)
     problem = build(scenario)
     lin = problem.config.linear_model(problem.l0, problem.gains)
-    if not hurwitz(np.poly(lin.block(lin.coupled))):
-        warnings.warn(f"gains {problem.gains} fail the Routh-Hurwitz test: the linearised "
-                      "closed loop is not asymptotically stable", StabilityWarning,
-                      stacklevel=2)
+    check_gains(char_poly(problem.config, problem.l0, problem.gains), problem.gains)
+    if problem.screening < 0.95:
+        warnings.warn(f"Debye screening at L0/lambda_d = {-np.log(problem.screening):.3g}: "
+                      "the controller compensates the factor at L_ref, but the linear "
+                      "model omits its gradient", RuntimeWarning, stacklevel=2)
     runs = MODELS if model == "both" else (model,)
     data = {}
     for name in runs:

@@ -42,6 +42,31 @@ def build_parser():
     return parser
 
 
+def check_figure_path(path, option="--plot"):
+    """Raise a one-line error naming ``option`` unless matplotlib can write ``path``.
+
+    Called before a command does any work, so that a bad figure path never leaves
+    another output (the dataset) written behind it.
+    """
+    if path is None:
+        return
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
+    suffix = Path(path).suffix.lstrip(".").lower()
+    supported = Figure().canvas.get_supported_filetypes()
+    if suffix not in supported:
+        from ..errors import ScenarioError
+
+        raise ScenarioError(option, "unsupported figure format; use one of "
+                            + ", ".join(sorted(supported)), str(path))
+    if Path(path).is_dir():
+        from ..errors import ScenarioError
+
+        raise ScenarioError(option, "is a folder, expected a file name", str(path))
+
+
 def fail(message, code=2):
     """Print ``ctether: error: message`` on stderr and return ``code``."""
     print(f"ctether: error: {message}", file=sys.stderr)
@@ -56,7 +81,7 @@ def main(argv=None):
         return args.func(args) or 0
     except PhysicalEvent as exc:
         return fail(str(exc), code=3)
-    except (ValueError, TypeError, OSError) as exc:
+    except (ValueError, TypeError, OSError, ArithmeticError) as exc:
         return fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
     except KeyboardInterrupt:
         return fail("interrupted", code=130)

@@ -5,6 +5,7 @@ import sys
 import time
 import tomllib
 import warnings
+from pathlib import Path
 
 from ..errors import ScenarioError
 
@@ -116,6 +117,11 @@ def cmd_simulate(args):
     from .. import io
     from ..simulation import simulate
 
+    from . import check_figure_path
+
+    check_figure_path(args.plot)
+    if args.out and Path(args.out).is_dir():
+        raise ScenarioError("--out", "is a folder, expected a .nc file name", args.out)
     scenario = _load(args)
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:

@@ -85,6 +85,10 @@ def _sphere(args):
         )
     _finite("--q1", args.q1, "C")
     _finite("--q2", args.q2, "C")
+    for key, q in (("--q1", args.q1), ("--q2", args.q2)):
+        if q == 0.0:
+            raise ScenarioError(key, "must be nonzero: the relative error of Eq. 2.10 "
+                                "is undefined for a zero force (C)", q)
     if math.isnan(args.debye) or not args.debye > 0.0:
         raise ScenarioError("--debye", "must be positive (m), or inf for vacuum", args.debye)
     _mesh(args.mesh)

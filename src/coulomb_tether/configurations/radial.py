@@ -10,7 +10,7 @@ SI units except the linear model, which uses tau = Omega t (Eq. 4.42).
 
 import math
 import sys
-from decimal import Decimal, getcontext
+from decimal import Decimal, localcontext
 
 import numpy as np
 
@@ -135,16 +135,17 @@ def q_ref_exact(m1, m2, l_ref, omega, mu=constants.MU_EARTH, k_c=constants.K_C):
     -------
     float, C^2
     """
-    getcontext().prec = 50
-    m1d, m2d, L, mu_d, kc = (Decimal(repr(float(v))) for v in (m1, m2, l_ref, mu, k_c))
-    om = Decimal(repr(float(omega)))
-    M = m1d + m2d
-    R = (mu_d / (om * om)) ** (Decimal(1) / Decimal(3))
-    r1 = R + m2d * L / M
-    r2 = R - m1d * L / M
-    w2 = (m1d * mu_d / (r1 * r1) + m2d * mu_d / (r2 * r2)) / (M * R)
-    Q = (m1d * mu_d / (r1 * r1) - m1d * w2 * r1) * L * L / kc
-    return float(Q)
+    with localcontext() as ctx:
+        ctx.prec = 50
+        m1d, m2d, L, mu_d, kc = (Decimal(repr(float(v))) for v in (m1, m2, l_ref, mu, k_c))
+        om = Decimal(repr(float(omega)))
+        M = m1d + m2d
+        R = (mu_d / (om * om)) ** (Decimal(1) / Decimal(3))
+        r1 = R + m2d * L / M
+        r2 = R - m1d * L / M
+        w2 = (m1d * mu_d / (r1 * r1) + m2d * mu_d / (r2 * r2)) / (M * R)
+        Q = (m1d * mu_d / (r1 * r1) - m1d * w2 * r1) * L * L / kc
+        return float(Q)
 
 
 # ---------------------------------------------------------------------------

@@ -67,5 +67,8 @@ def propagate_linear(A, x0, tau, *, method="engine", rtol=1e-12, atol=1e-14):
     status, t_stop, _ = _engine.integrate(MODELS["linear"], x0, linear_params(A), tau,
                                           rtol, atol, 0.0, 10_000_000, out)
     if status != 0:
-        raise RuntimeError(f"linear model: {_engine.STATUS[int(status)]} at tau = {t_stop}")
+        from ..errors import IntegrationError
+
+        raise IntegrationError(t_stop, f"linear model: {_engine.STATUS[int(status)]} "
+                               "(time in units of 1/Omega)")
     return out

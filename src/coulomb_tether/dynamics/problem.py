@@ -61,6 +61,7 @@ class Problem:
     rtol: float
     atol: float
     dynamics: str
+    screening: float = 1.0
 
     @property
     def rn(self):
@@ -73,14 +74,34 @@ class Problem:
         return self.tau / self.omega
 
 
+def screening_factor(scenario):
+    """Debye factor f(L0) of the scenario's plasma at the reference length (1 in vacuum).
+
+    ``exp(-L0/ld)`` (Eq. 4.2) or ``exp(-L0/ld) (1 + L0/ld)`` (Yukawa). The controller
+    divides its commanded charge product by it, so that the screened force at the
+    reference equals the vacuum design (Eq. 4.7, 4.18); the linear models keep the
+    vacuum form and omit the gradient of f, which is second order in L0/ld.
+    """
+    ld = scenario.plasma.debye_length
+    if math.isinf(ld):
+        return 1.0
+    x = scenario.reference.L0 / ld
+    return math.exp(-x) * ((1.0 + x) if scenario.plasma.screening == "yukawa" else 1.0)
+
+
 def reference_charge(scenario):
-    """The controller's reference charge product Q_ref (C^2) for ``scenario``."""
+    """The controller's reference charge product Q_ref (C^2) for ``scenario``.
+
+    Includes the compensation of Debye screening (:func:`screening_factor`).
+    """
     config = get_configuration(scenario.configuration)
     m1, m2 = scenario.craft.mass
     l0, omega = scenario.reference.L0, scenario.orbit.omega
     if scenario.control.get("reference_charge", "linearized") == "exact":
-        return config.q_ref_exact(m1, m2, l0, omega, scenario.orbit.mu)
-    return config.q_ref(m1, m2, l0, omega)
+        q = config.q_ref_exact(m1, m2, l0, omega, scenario.orbit.mu)
+    else:
+        q = config.q_ref(m1, m2, l0, omega)
+    return q / screening_factor(scenario)
 
 
 def initial_offsets(config, initial, l0, omega, m1, m2):
@@ -116,7 +137,8 @@ def build(scenario):
     p[0] = constants.chief_radius(omega, mu) / l0
     p[1], p[2] = m2 / M, m1 / M
     p[3] = qref / q0
-    p[4], p[5] = g["C1"], g["C2"]
+    f = screening_factor(scenario)
+    p[4], p[5] = g["C1"] / f, g["C2"] / f       # feedback compensated like Q_ref
     p[6] = 1.0
     p[7] = 0.0 if math.isinf(debye) else l0 / debye
     p[8] = 1.0 if scenario.plasma.screening == "yukawa" else 0.0
@@ -135,4 +157,4 @@ def build(scenario):
     tau = np.linspace(0.0, sim.duration * omega, sim.samples)
     return Problem(config=config, p=p, y0=y0, tau=tau, omega=omega, l0=l0, q0=q0,
                    q_ref=qref, gains=g, masses=(m1, m2), radii=tuple(scenario.craft.radius),
-                   rtol=sim.rtol, atol=sim.atol, dynamics=sim.dynamics)
+                   rtol=sim.rtol, atol=sim.atol, dynamics=sim.dynamics, screening=f)
