@@ -85,8 +85,14 @@ def rhs_relative(t, y, p, dy):
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
     ddx, ddy, ddz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
     s = coulomb_scale(dx, dyy, dz, ddx, ddy, ddz, p)
-    tx, ty, tz = thrust_feedback(dx, dyy, dz, ddx, ddy, ddz, p)
     w1, w2 = p[1], -p[2]
+    if p[P_THRUST] == 0.0 and not _perturbed(p):
+        # charge control only: the lean path (the general one below costs 3-4x more
+        # per call even when its thrust and perturbation terms are zero)
+        _relative_craft(y, 0, w1 * s * dx, w1 * s * dyy, w1 * s * dz, p[0], dy)
+        _relative_craft(y, 6, w2 * s * dx, w2 * s * dyy, w2 * s * dz, p[0], dy)
+        return
+    tx, ty, tz = thrust_feedback(dx, dyy, dz, ddx, ddy, ddz, p)
     e1x, e1y, e1z, e2x, e2y, e2z = _perturbations_hill(t, p)
     _relative_craft(y, 0, w1 * (s * dx + tx) + e1x, w1 * (s * dyy + ty) + e1y,
                     w1 * (s * dz + tz) + e1z, p[0], dy)
@@ -95,19 +101,30 @@ def rhs_relative(t, y, p, dy):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _perturbed(p):
+    """True when any perturbing acceleration is set."""
+    for k in range(P_PERTURB1, P_PERTURB2 + 3):
+        if p[k] != 0.0:
+            return True
+    return False
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _perturbations_hill(t, p):
     """The inertially fixed perturbing accelerations of both craft in Hill axes.
 
     The chief is at orbit angle t (tau) from the inertial x axis, so inertial
-    components rotate by -t. Skipped (zeros) when no perturbation is set.
+    components rotate by -t. Skipped (zeros) when no perturbation is set. Scalars are
+    read one by one: a slice would create an array view, whose reference counting
+    costs as much as the rest of the right-hand side.
     """
-    a = p[P_PERTURB1:P_PERTURB2 + 3]
-    if a[0] == 0.0 and a[1] == 0.0 and a[2] == 0.0 and a[3] == 0.0 and a[4] == 0.0 \
-            and a[5] == 0.0:
+    k = P_PERTURB1
+    a0, a1, a2, a3, a4, a5 = p[k], p[k + 1], p[k + 2], p[k + 3], p[k + 4], p[k + 5]
+    if a0 == 0.0 and a1 == 0.0 and a2 == 0.0 and a3 == 0.0 and a4 == 0.0 and a5 == 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     c, sn = math.cos(t), math.sin(t)
-    return (c * a[0] + sn * a[1], -sn * a[0] + c * a[1], a[2],
-            c * a[3] + sn * a[4], -sn * a[3] + c * a[4], a[5])
+    return (c * a0 + sn * a1, -sn * a0 + c * a1, a2,
+            c * a3 + sn * a4, -sn * a3 + c * a4, a5)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -130,8 +147,7 @@ def rhs_inertial(t, y, p, dy):
     s = coulomb_scale(dx, dyy, dz, ddx, ddy, ddz, p)
     w1, w2 = p[1], -p[2]
     mu = p[0] ** 3
-    a1 = p[P_PERTURB1:P_PERTURB1 + 3]
-    a2 = p[P_PERTURB2:P_PERTURB2 + 3]
+    k1, k2 = P_PERTURB1, P_PERTURB2
     if p[P_THRUST] != 0.0:
         # thrust laws act in the Hill frame of the chief: rotate in and out
         c, sn = math.cos(t), math.sin(t)
@@ -142,10 +158,10 @@ def rhs_inertial(t, y, p, dy):
         tx, ty = c * ax - sn * ay, sn * ax + c * ay
     else:
         tx, ty, tz = 0.0, 0.0, 0.0
-    _inertial_craft(y, 0, w1 * (s * dx + tx) + a1[0], w1 * (s * dyy + ty) + a1[1],
-                    w1 * (s * dz + tz) + a1[2], mu, dy)
-    _inertial_craft(y, 6, w2 * (s * dx + tx) + a2[0], w2 * (s * dyy + ty) + a2[1],
-                    w2 * (s * dz + tz) + a2[2], mu, dy)
+    _inertial_craft(y, 0, w1 * (s * dx + tx) + p[k1], w1 * (s * dyy + ty) + p[k1 + 1],
+                    w1 * (s * dz + tz) + p[k1 + 2], mu, dy)
+    _inertial_craft(y, 6, w2 * (s * dx + tx) + p[k2], w2 * (s * dyy + ty) + p[k2 + 1],
+                    w2 * (s * dz + tz) + p[k2 + 2], mu, dy)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
