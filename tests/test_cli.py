@@ -15,9 +15,13 @@ def test_help_lists_commands(run_cli):
     assert code == 0
     for cmd in ("scenarios", "show", "simulate", "analyze", "reproduce"):
         assert cmd in out
-    for cmd in ("scenarios", "show", "simulate", "analyze", "reproduce"):
+    from coulomb_tether.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    assert {"sphere", "sphere-map", "bangbang", "bangbang-map"} <= set(sub.choices)
+    for cmd in sub.choices:
         code, out, _ = run_cli(cmd, "--help")
-        assert code == 0 and "usage" in out
+        assert code == 0 and "usage" in out, cmd
 
 
 def test_scenarios_and_show(run_cli, tmp_path):

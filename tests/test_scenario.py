@@ -67,6 +67,7 @@ BAD = [
     ({"control.n": 12.0}, "control.n", "not both"),
     ({"simulation.samples": 10.5}, "simulation.samples", "integer"),
     ({"simulation.samples": 1}, "simulation.samples", "between 2 and"),
+    ({"craft": 5.0}, "craft", "expected a table"),
     ({"initial.dL": -24.0}, "initial.dL", "would touch"),
     ({"orbit.omega": 1.0}, "orbit.omega", "inside the Earth"),
 ]

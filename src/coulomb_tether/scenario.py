@@ -208,6 +208,10 @@ def validate(data):
     if not isinstance(data, dict):
         raise ScenarioError("scenario", "expected a TOML table")
     top_keys = {k: v for k, v in data.items() if not isinstance(v, dict)}
+    known_tables = set(COMMON_TABLES) | set(FREESPACE_TABLES) | {"control", "initial"}
+    for key in top_keys:
+        if key in known_tables:
+            raise ScenarioError(key, f"expected a table ([{key}] in TOML)", top_keys[key])
     configuration = data.get("configuration", _MISSING)
     if configuration is _MISSING:
         raise ScenarioError("configuration", "missing required key")
