@@ -80,3 +80,12 @@ def test_console_script_runs():
     r = subprocess.run([sys.executable, "-m", "coulomb_tether.cli", "simulate", "nope"],
                        capture_output=True, text=True)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_analyze_repeated_real_root_reported_real(run_cli):
+    # Table 5.2's dL mode is critically damped: s^2 + 2 sqrt(3) s + 3 = (s + sqrt(3))^2
+    code, out, _ = run_cli("analyze", "orbit-normal-regulation", "--json")
+    assert code == 0
+    eig = json.loads(out)["decoupled"]["dL"]["eigenvalues"]
+    assert eig == [[-3**0.5, 0.0], [-3**0.5, 0.0]] or all(
+        abs(re + 3**0.5) < 1e-7 and im == 0.0 for re, im in eig)

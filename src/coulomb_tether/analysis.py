@@ -78,7 +78,11 @@ class Analysis:
 
 
 def _sorted_roots(coeffs):
+    # a repeated real root (e.g. the critically damped dL mode of Table 5.2) splits
+    # by about sqrt(eps) into a complex pair; report such pairs as real
     r = np.roots(coeffs)
+    scale = np.maximum(1.0, np.abs(r))
+    r = np.where(np.abs(r.imag) < 1e-6 * scale, r.real + 0j, r)
     return list(r[np.lexsort((r.imag, r.real))])
 
 
