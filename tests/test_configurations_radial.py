@@ -5,10 +5,10 @@ import pytest
 
 from coulomb_tether import constants
 from coulomb_tether.configurations import along_track, orbit_normal, radial
-from coulomb_tether.configurations.base import (cartesian_from_spherical,
-                                                second_derivative_from_cartesian)
-from coulomb_tether.dynamics.equations import rhs_relative
+from coulomb_tether.configurations.base import cartesian_from_spherical
 from coulomb_tether.dynamics.problem import build
+
+from _configuration_checks import spherical_rhs, state_jacobian
 
 OMEGA = constants.OMEGA_GEO
 
@@ -62,26 +62,6 @@ def test_kinematics_round_trip():
         assert np.allclose(radial.dcm(psi, theta) @ r, [L, 0, 0], atol=1e-12)
 
 
-def _spherical_rhs(problem, x):
-    """Nonlinear relative dynamics in the linear model's states (a1, a1', dL, dL', a2, a2').
-
-    Independent of the linear model: exact kinematics to Cartesian offsets of both
-    craft, the Encke right-hand side of the simulation, and back.
-    """
-    cfg, l0 = problem.config, problem.l0
-    m1, m2 = problem.masses
-    M = m1 + m2
-    q = np.array([l0 + x[2], x[0], x[4]])
-    qd = np.array([x[3], x[1], x[5]])
-    r, rd = cartesian_from_spherical(cfg, q, qd)
-    y = np.concatenate([m2 / M * r, m2 / M * rd, -m1 / M * r, -m1 / M * rd]) / l0
-    dy = np.empty(12)
-    rhs_relative(0.0, y, problem.p, dy)
-    rdd = (dy[3:6] - dy[9:12]) * l0
-    qdd = second_derivative_from_cartesian(cfg, q, qd, rdd)
-    return np.array([x[1], qdd[1], x[3], qdd[0], x[5], qdd[2]])
-
-
 @pytest.mark.parametrize("masses", [(150.0, 150.0), (100.0, 400.0)])
 @pytest.mark.parametrize("cw_limit", [False, True])
 def test_linear_A_is_jacobian_of_nonlinear(table41, masses, cw_limit):
@@ -91,12 +71,7 @@ def test_linear_A_is_jacobian_of_nonlinear(table41, masses, cw_limit):
         problem.p[0] = 1e10
     A = problem.config.linear_model(problem.l0, problem.gains).A
     x0 = np.zeros(6)
-    J = np.empty((6, 6))
-    for j in range(6):
-        h = 1e-6 * (problem.l0 if j in (2, 3) else 1.0)
-        e = np.zeros(6)
-        e[j] = h
-        J[:, j] = (_spherical_rhs(problem, x0 + e) - _spherical_rhs(problem, x0 - e)) / (2 * h)
+    J = state_jacobian(problem)
     tol = 1e-6 if cw_limit else 1e-4
     assert np.allclose(J, A, atol=tol * np.abs(A).max(), rtol=0)
     # at the reference Q_ref balances gravity up to the second-order tidal term
@@ -104,4 +79,4 @@ def test_linear_A_is_jacobian_of_nonlinear(table41, masses, cw_limit):
     m1, m2 = masses
     x1 = m2 / (m1 + m2)
     tidal = 3 * abs(m2 - m1) / (m1 + m2) * x1**2 / problem.p[0] * problem.l0 * 2
-    assert np.abs(_spherical_rhs(problem, x0)).max() <= max(tidal, 1e-10)
+    assert np.abs(spherical_rhs(problem, x0)).max() <= max(tidal, 1e-10)
