@@ -89,3 +89,10 @@ def test_analyze_repeated_real_root_reported_real(run_cli):
     eig = json.loads(out)["decoupled"]["dL"]["eigenvalues"]
     assert eig == [[-3**0.5, 0.0], [-3**0.5, 0.0]] or all(
         abs(re + 3**0.5) < 1e-7 and im == 0.0 for re, im in eig)
+
+
+def test_negative_numbers_with_exponents_are_values(run_cli):
+    code, out, err = run_cli("sphere", "--r1", "1", "--r2", "1", "--distance", "3",
+                             "--q1", "1e-6", "--q2", "-1e-6", "--json")
+    assert code == 0, err
+    assert json.loads(out)["point"] < 0          # attraction, along the line of centres

@@ -8,6 +8,7 @@ prints one line and exits with code 2; a physical event during a run exits with 
 
 import argparse
 import importlib
+import re
 import sys
 
 from .._version import __version__
@@ -21,7 +22,16 @@ COMMAND_MODULES = [
 
 
 class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose usage errors are one line, exit code 2."""
+    """ArgumentParser whose usage errors are one line, exit code 2.
+
+    It also reads ``-1e-6`` as a number: argparse's own pattern for negative numbers
+    misses exponents, so ``--q2 -1e-6`` would be taken for an option.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$")
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
