@@ -26,8 +26,8 @@ def register(subparsers):
     p.add_argument("--r2", type=float, required=True, help="radius of sphere 2 (m)")
     p.add_argument("--distance", type=float, required=True,
                    help="centre-to-centre distance (m), more than r1 + r2")
-    p.add_argument("--q1", type=float, required=True, help="charge of sphere 1 (C); write a negative one as --q1=-1e-6")
-    p.add_argument("--q2", type=float, required=True, help="charge of sphere 2 (C); write a negative one as --q2=-1e-6")
+    p.add_argument("--q1", type=float, required=True, help="charge of sphere 1 (C), e.g. 1e-6 or -1e-6")
+    p.add_argument("--q2", type=float, required=True, help="charge of sphere 2 (C), e.g. -1e-6")
     p.add_argument("--debye", type=float, default=math.inf,
                    help="Debye length (m); default inf (vacuum)")
     p.add_argument("--mesh", type=float, default=10.0,
