@@ -115,3 +115,15 @@ def test_heyoka_engine_agrees_when_installed(table41):
         pytest.skip("heyoka is an optional extra (pip install -e '.[bench]')")
     problem = build(table41.replace({"simulation.duration": 43200.0, "simulation.samples": 51}))
     assert np.abs(propagate(problem, engine="heyoka") - propagate(problem)).max() < 1e-11
+
+
+@pytest.mark.parametrize("name, code", [("radial", 0), ("along-track", 1), ("orbit-normal", 2)])
+def test_compiled_body_axes_equal_configuration_dcm(name, code):
+    from coulomb_tether.configurations import get_configuration
+    from coulomb_tether.dynamics.observe import body_axes
+
+    config = get_configuration(name)
+    rng = np.random.default_rng(10 + code)
+    for a1, a2 in rng.uniform(-1.5, 1.5, size=(50, 2)):
+        assert np.allclose(np.reshape(body_axes(float(code), a1, a2), (3, 3)),
+                           config.dcm(a1, a2), atol=1e-15)

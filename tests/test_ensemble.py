@@ -69,3 +69,18 @@ def test_failures_are_recorded_not_raised(short):
     assert 15.0 < t < 40.0
     assert np.isnan(ens.L.values[1][ens.time.values > t]).all()
     assert np.isfinite(ens.L.values[0]).all()
+
+
+def test_thruster_configuration_ensemble_reports_thrusts():
+    from coulomb_tether import load_scenario
+
+    scn = load_scenario("along-track-regulation").replace(
+        {"simulation.duration": 20000.0, "simulation.samples": 101})
+    ens = simulate_ensemble(scn, {"initial.psi": [0.05, -0.02]})
+    one = simulate(scn.replace({"initial.psi": -0.02}), model="nonlinear")
+    for var in ("F1", "F3", "psi", "phi", "dL"):
+        ref = one[var].values
+        assert np.allclose(ens[var].values[1], ref, rtol=1e-12,
+                           atol=1e-12 * np.abs(ref).max()), var
+    assert "F2" not in ens and ens.F1.attrs["units"] == "N"
+    assert np.abs(ens.F1.values).max() > 0

@@ -131,7 +131,7 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
             s, ts, ns = (np.empty(k, dtype=np.int64), np.empty(k), np.empty(k, dtype=np.int64))
             integrate_observe_many(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
                                    problem.atol, np.full(k, contact), 10_000_000,
-                                   np.array([m1, m2, problem.l0, problem.q0]),
+                                   np.array([m1, m2, problem.l0, problem.q0, problem.omega]),
                                    dynamics == "inertial", ch, s, ts, ns)
             status[start:stop], t_stop[start:stop], n_steps[start:stop] = s, ts, ns
             obs = named(problem, ch, axis=1)

@@ -12,7 +12,7 @@ import numpy as np
 import xarray as xr
 
 from ._version import __version__
-from .control import allocate_charges, thrust_feedback
+from .control import allocate_charges
 from .dynamics.observe import NCHAN, named, observe
 from .dynamics.linear import initial_state, propagate_linear
 from .dynamics.problem import build
@@ -33,7 +33,7 @@ def observe_nonlinear(problem, y):
     through the configuration's exact kinematics; the charge follows the same feedback
     law as the simulation, from the exact separation and separation rate. The work is
     done by the compiled observer that the ensembles use
-    (:mod:`coulomb_tether.dynamics.observe`); thrusts are added here.
+    (:mod:`coulomb_tether.dynamics.observe`), thrusts included.
 
     Returns
     -------
@@ -42,46 +42,8 @@ def observe_nonlinear(problem, y):
     y = np.ascontiguousarray(y, dtype=float)
     flat = y.reshape(-1, 12)
     ch = np.empty((flat.shape[0], NCHAN))
-    observe(flat, problem.p, *problem.masses, problem.l0, problem.q0, ch)
-    out = named(problem, ch.reshape(y.shape[:-1] + (NCHAN,)))
-    r = y[..., 0:3] - y[..., 6:9]
-    rd = y[..., 3:6] - y[..., 9:12]
-    out.update(thrust_components(problem, r, rd))
-    return out
-
-
-def thrust_components(problem, r, rd):
-    """Thrust of craft 1 along its body axes (N), as the nonlinear simulation applies it.
-
-    The compiled law of the configuration (:func:`coulomb_tether.control.thrust_feedback`)
-    is evaluated on the chief-frame relative state the integrator saw, and the
-    resulting force ``mu_red a_T`` is projected on the exact body axes ``b_i``; craft 2
-    thrusts the opposite.
-
-    Parameters
-    ----------
-    problem : coulomb_tether.dynamics.problem.Problem
-    r, rd : numpy.ndarray (k, 3)
-        Relative position and Hill-frame rate (units of L0 and L0 per tau).
-
-    Returns
-    -------
-    dict
-        ``{"F1": ..., ...}`` for the configuration's ``thrusters`` (empty if none).
-    """
-    config = problem.config
-    if not config.thrusters:
-        return {}
-    shape = r.shape[:-1]
-    r, rd = r.reshape(-1, 3), rd.reshape(-1, 3)
-    a = np.array([thrust_feedback(*r[k], *rd[k], problem.p) for k in range(len(r))])
-    _, b1, b2 = config.angles_from_vector(r)
-    body = np.array([config.dcm(x, y) for x, y in zip(b1, b2)])      # (k, 3, 3)
-    m1, m2 = problem.masses
-    scale = m1 * m2 / (m1 + m2) * problem.omega**2 * problem.l0     # a_T -> N
-    comps = np.einsum("kij,kj->ki", body, a) * scale
-    return {f"F{i + 1}": comps[:, i].reshape(shape) for i in range(3)
-            if f"F{i + 1}" in config.thrusters}
+    observe(flat, problem.p, *problem.masses, problem.l0, problem.q0, problem.omega, ch)
+    return named(problem, ch.reshape(y.shape[:-1] + (NCHAN,)))
 
 
 def observe_linear(problem, x):

@@ -9,7 +9,8 @@ array is ever held. Nondimensional units as in :mod:`coulomb_tether.dynamics.equ
 
 Channels of an observation (last axis, :data:`CHANNELS`), in SI units: L, dL (m), the
 configuration's two angles (rad), the commanded charge product Q (C^2), the charges
-q1, q2 (C) and the distance of the centre of mass from the chief (m). The angles come
+q1, q2 (C), the distance of the centre of mass from the chief (m) and craft 1's thrust
+along its body axes F1, F2, F3 (N; craft 2 thrusts the opposite). The angles come
 from the configuration's exact kinematics (:func:`angles` dispatches on the
 configuration code p[9]); the charge follows the simulation's feedback law from the
 exact separation and separation rate.
@@ -20,9 +21,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..control import thrust_feedback
 from .engine import integrate
 
-CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset")
+CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset", "F1", "F2", "F3")
 NCHAN = len(CHANNELS)
 
 
@@ -47,13 +49,28 @@ def angles(code, x, y, z):
     return np.nan, np.nan
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def body_axes(code, a1, a2):
+    """Rows of [BO] (b1, b2, b3 in Hill components) of configuration ``code``.
+
+    The compiled twins of the configurations' ``dcm`` (a test holds them equal):
+    radial Eq. 4.9, along-track R1(phi) R3(psi), orbit-normal R1(phi) R2(theta).
+    """
+    c1, s1, c2, s2 = math.cos(a1), math.sin(a1), math.cos(a2), math.sin(a2)
+    if code == 1.0:
+        return (c1, s1, 0.0, -s1 * c2, c1 * c2, s2, s1 * s2, -c1 * s2, c2)
+    if code == 2.0:
+        return (c1, 0.0, -s1, s2 * s1, c2, s2 * c1, c2 * s1, -s2, c2 * c1)
+    return (c2 * c1, c2 * s1, -s2, -s1, c1, 0.0, s2 * c1, s2 * s1, c2)
+
+
 #: configuration codes :func:`angles` knows (p[9]: radial 0, along-track 1,
 #: orbit-normal 2, as the thrust laws of :func:`coulomb_tether.control.thrust_feedback`)
 ANGLE_CODES = (0, 1, 2)
 
 
 @njit(cache=True, error_model="numpy")
-def observe_sample(y, p, m1, m2, l0, q0, out):
+def observe_sample(y, p, m1, m2, l0, q0, omega, out):
     """Observe one relative-form state ``y`` (12,) into the channels ``out`` (SI)."""
     Rn = p[0]
     M = m1 + m2
@@ -90,13 +107,27 @@ def observe_sample(y, p, m1, m2, l0, q0, out):
     out[5] = q1
     out[6] = q1 if Q > 0 else (-q1 if Q < 0 else 0.0)
     out[7] = math.sqrt(cx * cx + cy * cy + cz * cz) * l0
+    # thrust of craft 1 along its exact body axes (N), as the simulation applies it:
+    # the law acts on the chief-frame relative state, mu_red a_T is projected on b_i
+    if p[9] != 0.0:
+        ax, ay, az = thrust_feedback(rx, ry, rz, vx, vy, vz, p)
+        t1, t2 = angles(p[9], rx, ry, rz)
+        b = body_axes(p[9], t1, t2)
+        scale = m1 * m2 / M * omega * omega * l0
+        out[8] = (b[0] * ax + b[1] * ay + b[2] * az) * scale
+        out[9] = (b[3] * ax + b[4] * ay + b[5] * az) * scale
+        out[10] = (b[6] * ax + b[7] * ay + b[8] * az) * scale
+    else:
+        out[8] = 0.0
+        out[9] = 0.0
+        out[10] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
-def observe(y, p, m1, m2, l0, q0, out):
+def observe(y, p, m1, m2, l0, q0, omega, out):
     """Observe every sample of ``y`` (k, 12) into ``out`` (k, channels)."""
     for k in range(y.shape[0]):
-        observe_sample(y[k], p, m1, m2, l0, q0, out[k])
+        observe_sample(y[k], p, m1, m2, l0, q0, omega, out[k])
 
 
 @njit(cache=True, error_model="numpy")
@@ -121,7 +152,7 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
                            inertial, obs, status, t_stop, n_steps):
     """Integrate each run and observe its samples, in parallel over runs.
 
-    ``scales`` is ``(m1, m2, l0, q0)`` (kg, kg, m, C^2). ``obs`` (runs, channels,
+    ``scales`` is ``(m1, m2, l0, q0, omega)`` (kg, kg, m, C^2, rad/s). ``obs`` (runs, channels,
     samples) receives the channels, one contiguous series per channel; samples after a run stopped are
     NaN. ``inertial`` says the states are inertial (converted before observing).
     Runs are independent: the result does not depend on the number of threads.
@@ -144,9 +175,10 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
                 continue
             if inertial:
                 inertial_to_relative_sample(t_eval[j], buf[j], Rn, rel)
-                observe_sample(rel, P[k], scales[0], scales[1], scales[2], scales[3], row)
+                observe_sample(rel, P[k], scales[0], scales[1], scales[2], scales[3], scales[4], row)
             else:
-                observe_sample(buf[j], P[k], scales[0], scales[1], scales[2], scales[3], row)
+                observe_sample(buf[j], P[k], scales[0], scales[1], scales[2], scales[3], scales[4],
+                               row)
             for c in range(NCHAN):
                 obs[k, c, j] = row[c]
 
@@ -165,4 +197,6 @@ def named(problem, ch, axis=-1):
     """
     a1, a2 = problem.config.angles
     names = {"a1": a1, "a2": a2}
-    return {names.get(c, c): np.take(ch, i, axis=axis) for i, c in enumerate(CHANNELS)}
+    thrusters = set(problem.config.thrusters)
+    return {names.get(c, c): np.take(ch, i, axis=axis) for i, c in enumerate(CHANNELS)
+            if not c.startswith("F") or c in thrusters}
