@@ -66,8 +66,9 @@ def _stage(model, t, y, h, p, K, s, A, C, ytmp):
         ytmp[i] = 0.0
     for j in range(s):
         a = A[s, j]
-        for i in range(n):
-            ytmp[i] += a * K[j, i]
+        if a != 0.0:            # a third of DOP853's tableau is zero
+            for i in range(n):
+                ytmp[i] += a * K[j, i]
     for i in range(n):
         ytmp[i] = y[i] + h * ytmp[i]
     rhs(model, t + C[s] * h, ytmp, p, K[s])
@@ -179,8 +180,9 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
             y_new[i] = 0.0
         for j in range(_NS):
             b = B[j]
-            for i in range(n):
-                y_new[i] += b * K[j, i]
+            if b != 0.0:
+                for i in range(n):
+                    y_new[i] += b * K[j, i]
         for i in range(n):
             y_new[i] = y[i] + h * y_new[i]
         t_new = t + h
@@ -191,9 +193,10 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
         for j in range(_NS + 1):
             a5 = E5[j]
             a3 = E3[j]
-            for i in range(n):
-                e5v[i] += a5 * K[j, i]
-                e3v[i] += a3 * K[j, i]
+            if a5 != 0.0 or a3 != 0.0:
+                for i in range(n):
+                    e5v[i] += a5 * K[j, i]
+                    e3v[i] += a3 * K[j, i]
         err5 = 0.0
         err3 = 0.0
         for i in range(n):
