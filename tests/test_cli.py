@@ -96,3 +96,10 @@ def test_negative_numbers_with_exponents_are_values(run_cli):
                              "--q1", "1e-6", "--q2", "-1e-6", "--json")
     assert code == 0, err
     assert json.loads(out)["point"] < 0          # attraction, along the line of centres
+
+
+def test_map_commands_check_plot_path_first(run_cli, tmp_path):
+    for argv in (["sphere-map", "--n", "3"], ["bangbang-map", "--n", "3", "3"]):
+        nc = tmp_path / f"{argv[0]}.nc"
+        code, _, err = run_cli(*argv, "--out", str(nc), "--plot", str(tmp_path / "f.xyz"))
+        assert code == 2 and "--plot" in err and not nc.exists(), argv

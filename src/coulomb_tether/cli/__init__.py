@@ -8,6 +8,7 @@ prints one line and exits with code 2; a physical event during a run exits with 
 
 import argparse
 import importlib
+import math
 import re
 import sys
 
@@ -75,6 +76,18 @@ def check_figure_path(path, option="--plot"):
         from ..errors import ScenarioError
 
         raise ScenarioError(option, "is a folder, expected a file name", str(path))
+
+
+def positive(key, value, unit="", allow_inf=False):
+    """``float(value)`` if finite and positive (or +inf when allowed), else a one-line
+    :class:`~coulomb_tether.errors.ScenarioError` naming the option ``key``."""
+    from ..errors import ScenarioError
+
+    value = float(value)
+    if not (value > 0 and (math.isfinite(value) or (allow_inf and value == math.inf))):
+        what = "must be positive and finite" + (" (or inf)" if allow_inf else "")
+        raise ScenarioError(key, what + (f" ({unit})" if unit else ""), value)
+    return value
 
 
 def fail(message, code=2):

@@ -9,6 +9,7 @@ import math
 import re
 
 from ..errors import ScenarioError
+from . import check_figure_path, positive
 
 _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0, "d": 86400.0}
 _TIME_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)"
@@ -33,14 +34,6 @@ def parse_time(text, key="--time"):
     return value
 
 
-def _positive(key, value, allow_inf=False):
-    value = float(value)
-    if not (value > 0 and (math.isfinite(value) or (allow_inf and value == math.inf))):
-        raise ScenarioError(key, "must be finite and positive" + (" (or inf)" if allow_inf
-                                                                   else ""), value)
-    return value
-
-
 def _load_scenario(name):
     """A built-in ``freespace-*`` scenario or a TOML file, validated, as a dict."""
     from ..scenario import load_scenario
@@ -61,9 +54,9 @@ def _craft(args):
         fs = data.get("freespace", {})
     for key in ("m1", "m2", "r1", "r2"):
         if getattr(args, key) is not None:
-            vals[key] = _positive(f"--{key}", getattr(args, key))
+            vals[key] = positive(f"--{key}", getattr(args, key))
     if args.debye is not None:
-        vals["debye"] = _positive("--debye", args.debye, allow_inf=True)
+        vals["debye"] = positive("--debye", args.debye, allow_inf=True)
     return vals, fs
 
 
@@ -126,15 +119,15 @@ def _bangbang(args):
     from ..freespace import solve_bangbang
 
     vals, fs = _craft(args)
-    d0 = _positive("--d0", args.d0) if args.d0 is not None else vals["d0"]
+    d0 = positive("--d0", args.d0) if args.d0 is not None else vals["d0"]
     d1 = args.d1 if args.d1 is not None else fs.get("d1")
     if d1 is None:
         raise ScenarioError("--d1", "required (final separation in m)")
-    d1 = _positive("--d1", d1)
+    d1 = positive("--d1", d1)
     if args.time is not None:
         t = parse_time(args.time)
     elif "duration" in fs:
-        t = _positive("--time", fs["duration"])
+        t = positive("--time", fs["duration"])
     else:
         raise ScenarioError("--time", "required (manoeuvre time, e.g. 4h)")
     if d1 == d0:
@@ -163,6 +156,7 @@ def _bangbang_map(args):
     from ..freespace import voltage_map
     from ..io import write_dataset, write_figure
 
+    check_figure_path(args.plot)
     vals, fs = _craft(args)
     nx, nt = args.n
     for key, n in (("--n", nx), ("--n", nt)):
@@ -177,7 +171,7 @@ def _bangbang_map(args):
               screening=_SCREENING[args.screening])
     d0 = args.d0 if args.d0 is not None else [vals["d0"]]
     for v in d0:
-        _positive("--d0", v)
+        positive("--d0", v)
     if args.increment is not None:
         if args.d1 is not None:
             raise ScenarioError("--increment", "give either --d1 START STOP or --increment")
@@ -192,7 +186,7 @@ def _bangbang_map(args):
             raise ScenarioError("--d0", "give one value with --d1 START STOP", d0)
         if args.d1 is None:
             raise ScenarioError("--d1", "required: START STOP of the final separation (m)")
-        lo, hi = (_positive("--d1", v) for v in args.d1)
+        lo, hi = (positive("--d1", v) for v in args.d1)
         if not hi > lo:
             raise ScenarioError("--d1", "STOP must exceed START", args.d1)
         ds = voltage_map(d0[0], times, d1=np.linspace(lo, hi, nx), **kw)

@@ -8,6 +8,7 @@ import json
 import math
 
 from ..errors import ScenarioError
+from . import check_figure_path, positive
 
 #: Accepted mesh sizes on the command line, deg (below 0.5 deg a map gets slow).
 MESH_RANGE = (0.5, 90.0)
@@ -56,11 +57,6 @@ def register(subparsers):
     p.set_defaults(func=_sphere_map)
 
 
-def _positive(key, value, unit):
-    if not (math.isfinite(value) and value > 0.0):
-        raise ScenarioError(key, f"must be positive and finite ({unit})", value)
-
-
 def _finite(key, value, unit):
     if not math.isfinite(value):
         raise ScenarioError(key, f"must be finite ({unit})", value)
@@ -75,9 +71,9 @@ def _mesh(value):
 def _sphere(args):
     from ..electrostatics import sphere_force
 
-    _positive("--r1", args.r1, "m")
-    _positive("--r2", args.r2, "m")
-    _positive("--distance", args.distance, "m")
+    positive("--r1", args.r1, "m")
+    positive("--r2", args.r2, "m")
+    positive("--distance", args.distance, "m")
     if args.distance <= args.r1 + args.r2:
         raise ScenarioError(
             "--distance", f"spheres overlap: must exceed r1 + r2 = {args.r1 + args.r2:g} m",
@@ -110,6 +106,7 @@ def _sphere_map(args):
     from ..electrostatics import error_map
     from ..io import write_dataset
 
+    check_figure_path(args.plot)
     _mesh(args.mesh)
     if not 2 <= args.n <= 401:
         raise ScenarioError("--n", "must be between 2 and 401", args.n)
