@@ -19,7 +19,7 @@ import xarray as xr
 from ._version import __version__
 from .dynamics import engine as _engine
 from .dynamics.equations import MODELS, to_inertial
-from .dynamics.observe import ANGLE_CODES, NCHAN, integrate_observe_many, named
+from .dynamics.observe import ANGLE_CODES, NCHAN, block_size, integrate_observe_many, named
 from .dynamics.problem import build, initial_offsets
 from .errors import ScenarioError
 
@@ -132,7 +132,8 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
             integrate_observe_many(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
                                    problem.atol, np.full(k, contact), 10_000_000,
                                    np.array([m1, m2, problem.l0, problem.q0, problem.omega]),
-                                   dynamics == "inertial", ch, s, ts, ns)
+                                   dynamics == "inertial", ch, s, ts, ns,
+                                   block_size(samples))
             status[start:stop], t_stop[start:stop], n_steps[start:stop] = s, ts, ns
             obs = named(problem, ch, axis=1)
             for var, values in obs.items():

@@ -7,9 +7,19 @@ step-size control. Here the whole loop (stages, error control, dense sampling, e
 checks) runs compiled, without a Python call per stage.
 
 The right-hand side is selected by an integer model code
-(:func:`coulomb_tether.dynamics.equations.rhs`); runs of an ensemble
-are independent and deterministic, so the parallel ensemble equals the serial one bit
-for bit.
+(:func:`coulomb_tether.dynamics.equations.rhs`).
+
+One kernel, :func:`integrate_batch`, steps up to :data:`LANES` runs side by side: the
+arrays are lane-major (entry i of lane l at ``i * S + l`` for S lanes), so the stage
+sums, the error norm and the dense-output coefficients are flat loops over all lanes
+and components, and the right-hand side of charge-only problems
+(:func:`rhs_relative_lanes`) is a loop over lanes; all compile to vector instructions
+across runs. Each
+lane keeps its own time, step size and accept/reject decisions; a lane that finishes
+takes the next run of the batch. No lane sees another, so every run gets exactly the
+bits it gets when integrated alone: a single run is a batch of one
+(:func:`integrate`), an ensemble equals its single runs, and the parallel result does
+not depend on the thread count or the batch size.
 
 Status codes returned by the kernels (:data:`STATUS`):
 0 finished, 1 collision, 2 non-finite state, 3 step size underflow, 4 too many steps.
@@ -18,7 +28,7 @@ Status codes returned by the kernels (:data:`STATUS`):
 import numpy as np
 from numba import njit, prange
 
-from .equations import rhs
+from .equations import LANES, NLEAN, lean, rhs, rhs_relative_lanes
 
 
 def _load_tableau():
@@ -59,235 +69,465 @@ D = np.ascontiguousarray(_dop.D, dtype=np.float64)     # (4, 16)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _stage(model, t, y, h, p, K, s, A, C, ytmp):
-    n = y.size
-    for i in range(n):
-        ytmp[i] = 0.0
-    for j in range(s):
-        a = A[s, j]
-        if a != 0.0:            # a third of DOP853's tableau is zero
-            for i in range(n):
-                ytmp[i] += a * K[j, i]
-    for i in range(n):
-        ytmp[i] = y[i] + h * ytmp[i]
-    rhs(model, t + C[s] * h, ytmp, p, K[s])
+def _terms(rows):
+    """The nonzero (column, weight) pairs of each row of a tableau, in column order,
+    padded with zero-weight terms to a multiple of 4 (the engine sums four per pass)."""
+    rows = np.atleast_2d(rows)
+    J = np.zeros((rows.shape[0], 16), np.uint8)
+    V = np.zeros((rows.shape[0], 16))
+    N = np.zeros(rows.shape[0], np.int64)
+    for r, row in enumerate(rows):
+        nz = np.flatnonzero(row)
+        J[r, :nz.size], V[r, :nz.size] = nz, row[nz]
+        N[r] = -(-nz.size // 4) * 4
+    return J, V, N
+
+
+#: stage sums (rows of A), the solution (B), the error estimates (E5, E3) and the dense
+#: output (D) as nonzero terms: a third of DOP853's coefficients are zero
+A_J, A_V, A_N = _terms(np.tril(A, -1))
+B_J, B_V, B_N = _terms(np.concatenate([B, np.zeros(16 - B.size)]))
+E5_J, E5_V, E5_N = _terms(np.concatenate([E5, np.zeros(16 - E5.size)]))
+E3_J, E3_V, E3_N = _terms(np.concatenate([E3, np.zeros(16 - E3.size)]))
+D_J, D_V, D_N = _terms(D)
+
+
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _separation(y):
-    return np.sqrt((y[0] - y[6]) ** 2 + (y[1] - y[7]) ** 2 + (y[2] - y[8]) ** 2)
+def _rhs_lean(Y, PL, K, off, S, lo, hi):
+    """The charge-only right-hand side of lanes ``lo..hi-1`` into ``K[off:]``."""
+    if S == LANES:          # the constant stride lets LLVM vectorise over lanes
+        rhs_relative_lanes(Y, PL, K, off, LANES, lo, hi)
+    else:
+        rhs_relative_lanes(Y, PL, K, off, S, lo, hi)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _dense_eval(F, y_old, x, out):
-    # DOP853 dense output (Hairer's CONTD8): Horner in alternating x and 1 - x,
-    # unrolled so the component loop vectorises
-    n = y_old.size
-    x1 = 1.0 - x
-    for i in range(n):
-        acc = F[6, i] * x
-        acc = (acc + F[5, i]) * x1
-        acc = (acc + F[4, i]) * x
-        acc = (acc + F[3, i]) * x1
-        acc = (acc + F[2, i]) * x
-        acc = (acc + F[1, i]) * x1
-        acc = (acc + F[0, i]) * x
-        out[i] = acc + y_old[i]
+def _rhs_lanes(model, lean_batch, T, Y, PL, P, run, n, S, K, off, lo, hi, ys, dys):
+    """Right-hand side of lanes ``lo..hi-1`` of ``Y`` into ``K[off:]`` (S lanes).
+
+    For the engine's hot loop, which calls :func:`_rhs_lean` and
+    :func:`_rhs_lanes_general` itself: numba can only prune the reference counting of
+    an inlined helper's array arguments when the helper makes no calls that may fail.
+    """
+    if lean_batch:
+        _rhs_lean(Y, PL, K, off, S, lo, hi)
+    else:
+        _rhs_lanes_general(model, T, Y, P, run, n, S, K, off, lo, hi, ys, dys)
 
 
 @njit(cache=True, error_model="numpy")
-def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
-    """Integrate ``y' = rhs(t, y, p)`` from ``t_eval[0]``, sampling at ``t_eval``.
+def _rhs_lanes_general(model, T, Y, P, run, n, S, K, off, lo, hi, ys, dys):
+    """Any model, lane by lane through the single-run :func:`rhs` (one call site, so
+    the general right-hand side is compiled once)."""
+    for l in range(lo, hi):
+        for i in range(n):
+            ys[i] = Y[i * S + l]
+        rhs(model, T[l], ys, P[run[l]], dys)
+        for i in range(n):
+            K[off + i * S + l] = dys[i]
 
-    Parameters
-    ----------
-    model : int
-        Model code (:data:`coulomb_tether.dynamics.equations.MODELS`).
-    y0 : float64[:]
-    p : float64[:]
-        Parameters passed through to ``rhs``.
-    t_eval : float64[:]
-        Increasing sample times; integration runs from the first to the last.
-    rtol, atol : float
-        Tolerances (mixed error test per component, as in SciPy).
-    contact : float
-        Collision distance for ``|y[0:3] - y[6:9]|`` (0 disables the check).
-    max_steps : int
-    out : float64[:, :]
-        (len(t_eval), n) array that receives the samples.
 
-    Returns
-    -------
-    (status, t_stop, n_steps)
-    """
-    n = y0.size
-    K = np.empty((16, n))
-    F = np.empty((7, n))
-    y = y0.copy()
-    y_new = np.empty(n)
-    ytmp = np.empty(n)
-    e5v = np.empty(n)
-    e3v = np.empty(n)
-    t = t_eval[0]
+@njit(cache=True, inline="always", error_model="numpy")
+def _combine(out, off, K, m, J, V, N, row):
+    """``out[off:off+m] = sum_t V[row, t] K[J[row, t]]``, four stages per pass over memory
+    (padding terms have weight 0 and point at stage 0)."""
+    for c in range(0, N[row], 4):
+        # J is unsigned, so LLVM proves these offsets non-negative: no index wraparound
+        # in the loop, which then vectorises (slices would too, but their reference
+        # counting costs more than the arithmetic of a single run)
+        o0, o1, o2, o3 = J[row, c] * m, J[row, c + 1] * m, J[row, c + 2] * m, J[row, c + 3] * m
+        v0, v1, v2, v3 = V[row, c], V[row, c + 1], V[row, c + 2], V[row, c + 3]
+        if c == 0:
+            for k in range(m):
+                out[off + k] = (v0 * K[o0 + k] + v1 * K[o1 + k] + v2 * K[o2 + k]
+                                + v3 * K[o3 + k])
+        else:
+            for k in range(m):
+                out[off + k] += (v0 * K[o0 + k] + v1 * K[o1 + k] + v2 * K[o2 + k]
+                                 + v3 * K[o3 + k])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _interpolate(G, n, x, i):
+    """Component i of DOP853's dense output (Hairer's CONTD8) at fraction ``x`` of the
+    step, from one lane's coefficients ``G`` (7 rows, then y_old)."""
+    x1 = 1.0 - x
+    acc = G[6 * n + i] * x
+    acc = (acc + G[5 * n + i]) * x1
+    acc = (acc + G[4 * n + i]) * x
+    acc = (acc + G[3 * n + i]) * x1
+    acc = (acc + G[2 * n + i]) * x
+    acc = (acc + G[n + i]) * x1
+    acc = (acc + G[i]) * x
+    return acc + G[7 * n + i]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _distance(x1, y1, z1, x2, y2, z2):
+    return np.sqrt((x1 - x2) ** 2 + (y1 - y2) ** 2 + (z1 - z2) ** 2)
+
+
+@njit(cache=True, error_model="numpy")
+def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS, t, h,
+           run, steps, k_next, rejected, n, S, out, ys, dys):
+    """Load run ``r`` into lane ``l``: state, f(t0, y0) into K[0], the initial step."""
+    t0 = t_eval[0]
     t_end = t_eval[-1]
     for i in range(n):
-        out[0, i] = y0[i]
-    if t_end <= t:
-        return 0, t, 0
-    rhs(model, t, y, p, K[0])
+        Y[i * S + l] = Y0[r, i]
+        out[r, 0, i] = Y0[r, i]
+    if lean_batch:
+        for k in range(NLEAN):
+            PL[k * S + l] = P[r, k]
+    run[l] = r
+    t[l] = t0
+    steps[l] = 0
+    k_next[l] = 1
+    rejected[l] = False
+    TS[l] = t0
+    _rhs_lanes(model, lean_batch, TS, Y, PL, P, run, n, S, K, 0, l, l + 1, ys, dys)
     # initial step (Hairer, Norsett & Wanner, II.4)
     d0 = 0.0
     d1 = 0.0
     for i in range(n):
-        sc = atol + abs(y[i]) * rtol
-        d0 += (y[i] / sc) ** 2
-        d1 += (K[0, i] / sc) ** 2
+        y = Y[i * S + l]
+        sc = atol + abs(y) * rtol
+        d0 += (y / sc) ** 2
+        d1 += (K[i * S + l] / sc) ** 2
     d0 = np.sqrt(d0 / n)
     d1 = np.sqrt(d1 / n)
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, t_end - t)
+    h0 = min(h0, t_end - t0)
     for i in range(n):
-        ytmp[i] = y[i] + h0 * K[0, i]
-    rhs(model, t + h0, ytmp, p, K[1])
+        YT[i * S + l] = Y[i * S + l] + h0 * K[i * S + l]
+    TS[l] = t0 + h0
+    _rhs_lanes(model, lean_batch, TS, YT, PL, P, run, n, S, K, n * S, l, l + 1, ys, dys)
     d2 = 0.0
     for i in range(n):
-        sc = atol + abs(y[i]) * rtol
-        d2 += ((K[1, i] - K[0, i]) / sc) ** 2
+        sc = atol + abs(Y[i * S + l]) * rtol
+        d2 += ((K[(n + i) * S + l] - K[i * S + l]) / sc) ** 2
     d2 = np.sqrt(d2 / n) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    h = min(100 * h0, h1, t_end - t)
+    h[l] = min(100 * h0, h1, t_end - t0)
 
-    k_next = 1
+
+@njit(cache=True, error_model="numpy")
+def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
+                    t_stop, n_steps):
+    """Integrate ``y' = rhs(t, y, p)`` for every row of ``Y0`` and ``P``, sampling at ``t_eval``.
+
+    Up to :data:`LANES` runs step side by side, each with its own step size; a lane
+    that finishes takes the next run. Every run's result is the one it gets alone.
+
+    Parameters
+    ----------
+    model : int
+        Model code (:data:`coulomb_tether.dynamics.equations.MODELS`).
+    Y0 : float64[:, :]
+        (runs, n) initial states.
+    P : float64[:, :]
+        (runs, n_params) parameters passed through to ``rhs``.
+    t_eval : float64[:]
+        Increasing sample times; integration runs from the first to the last.
+    rtol, atol : float
+        Tolerances (mixed error test per component, as in SciPy).
+    contact : float64[:]
+        (runs,) collision distance for ``|y[0:3] - y[6:9]|`` (0 disables the check).
+    max_steps : int
+    out : float64[:, :, :]
+        (runs, len(t_eval), n) array that receives the samples; rows after a run
+        stopped are left untouched.
+    status, t_stop, n_steps : (runs,) arrays
+        Receive each run's status code (:data:`STATUS`), final time and accepted steps.
+    """
+    runs, n = Y0.shape
+    S = min(LANES, runs)          # lanes of this batch (the stride of its arrays)
+    m = n * S
     n_samples = t_eval.size
-    steps = 0
-    rejected = False
-    while t < t_end:
-        if steps >= max_steps:
-            return 4, t, steps
-        h_min = 10.0 * np.abs(np.nextafter(t, np.inf) - t)
-        if h < h_min:
-            return 3, t, steps
-        if t + h > t_end:
-            h = t_end - t
-        # stages 1..11, then y_new, then f_new into K[12]
-        for s in range(1, _NS):
-            _stage(model, t, y, h, p, K, s, A, C, ytmp)
-        for i in range(n):
-            y_new[i] = 0.0
-        for j in range(_NS):
-            b = B[j]
-            if b != 0.0:
+    t_end = t_eval[-1]
+    lean_batch = model == 0
+    if lean_batch:
+        for r in range(runs):
+            if not lean(P[r]):
+                lean_batch = False
+                break
+    Y = np.zeros(m)
+    YN = np.zeros(m)
+    YT = np.zeros(m)
+    H = np.zeros(m)
+    E5v = np.zeros(m)
+    E3v = np.zeros(m)
+    K = np.zeros(16 * m)
+    F = np.zeros(7 * m)
+    PL = np.zeros(NLEAN * S)
+    ys = np.empty(n)
+    dys = np.empty(n)
+    G = np.empty(8 * n)
+    TS = np.zeros(S)
+    t = np.zeros(S)
+    h = np.zeros(S)
+    err5 = np.empty(S)
+    err3 = np.empty(S)
+    err = np.empty(S)
+    run = np.zeros(S, np.int64)
+    steps = np.zeros(S, np.int64)
+    k_next = np.zeros(S, np.int64)
+    rejected = np.zeros(S, np.bool_)
+    active = np.zeros(S, np.bool_)
+    accept = np.zeros(S, np.bool_)
+    next_run = 0
+    for l in range(S):
+        while next_run < runs and not active[l]:
+            r = next_run
+            next_run += 1
+            if t_end <= t_eval[0]:
                 for i in range(n):
-                    y_new[i] += b * K[j, i]
-        for i in range(n):
-            y_new[i] = y[i] + h * y_new[i]
-        t_new = t + h
-        rhs(model, t_new, y_new, p, K[_NS])
-        for i in range(n):
-            e5v[i] = 0.0
-            e3v[i] = 0.0
-        for j in range(_NS + 1):
-            a5 = E5[j]
-            a3 = E3[j]
-            if a5 != 0.0 or a3 != 0.0:
-                for i in range(n):
-                    e5v[i] += a5 * K[j, i]
-                    e3v[i] += a3 * K[j, i]
-        err5 = 0.0
-        err3 = 0.0
-        for i in range(n):
-            sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-            err5 += (e5v[i] / sc) ** 2
-            err3 += (e3v[i] / sc) ** 2
-        if err5 == 0.0 and err3 == 0.0:
-            err = 0.0
-        else:
-            err = abs(h) * err5 / np.sqrt((err5 + 0.01 * err3) * n)
-        if not np.isfinite(err):
-            err = 1e300
-        if err >= 1.0:
-            h *= max(MIN_FACTOR, SAFETY * err ** (-1.0 / 8.0))
-            rejected = True
-            continue
-        steps += 1
-        # non-finite state
-        for i in range(n):
-            if not np.isfinite(y_new[i]):
-                return 2, t_new, steps
-        need_dense = k_next < n_samples and t_eval[k_next] <= t_new
-        sep_new = _separation(y_new) if contact > 0.0 else 1.0
-        hit = contact > 0.0 and sep_new < contact
-        if need_dense or hit:
-            for s in range(_NS + 1, 16):
-                _stage(model, t, y, h, p, K, s, A, C, ytmp)
-            for i in range(n):
-                dy = y_new[i] - y[i]
-                F[0, i] = dy
-                F[1, i] = h * K[0, i] - dy
-                F[2, i] = 2.0 * dy - h * (K[_NS, i] + K[0, i])
-            for r in range(4):
-                for i in range(n):
-                    F[3 + r, i] = 0.0
-                for j in range(16):
-                    d = D[r, j]
-                    if d != 0.0:
-                        for i in range(n):
-                            F[3 + r, i] += d * K[j, i]
-                for i in range(n):
-                    F[3 + r, i] *= h
-        if hit:
-            # bisect the dense interpolant for the first crossing of the contact distance
-            lo, hi = 0.0, 1.0
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                _dense_eval(F, y, mid, ytmp)
-                if _separation(ytmp) < contact:
-                    hi = mid
+                    out[r, 0, i] = Y0[r, i]
+                status[r], t_stop[r], n_steps[r] = 0, t_eval[0], 0
+                continue
+            _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS, t,
+                   h, run, steps, k_next, rejected, n, S, out, ys, dys)
+            active[l] = True
+
+    while True:
+        # per lane: step budget, step-size underflow, the last step; a lane that stops
+        # takes the next run
+        n_active = 0
+        for l in range(S):
+            while active[l]:
+                code = 0
+                if steps[l] >= max_steps:
+                    code = 4
+                elif not np.isfinite(h[l]):     # non-finite initial state or f(t0, y0)
+                    code = 2
+                elif h[l] < 10.0 * np.abs(np.nextafter(t[l], np.inf) - t[l]):
+                    code = 3
                 else:
-                    lo = mid
-            t_hit = t + hi * h
-            while k_next < n_samples and t_eval[k_next] <= t_hit:
-                _dense_eval(F, y, (t_eval[k_next] - t) / h, out[k_next])
-                k_next += 1
-            return 1, t_hit, steps
-        while k_next < n_samples and t_eval[k_next] <= t_new:
-            if t_eval[k_next] == t_new:
-                for i in range(n):
-                    out[k_next, i] = y_new[i]
-            else:
-                _dense_eval(F, y, (t_eval[k_next] - t) / h, out[k_next])
-            k_next += 1
-        # accept
-        if err == 0.0:
-            factor = MAX_FACTOR
-        else:
-            factor = min(MAX_FACTOR, SAFETY * err ** (-1.0 / 8.0))
-        if rejected:
-            factor = min(1.0, factor)
-        rejected = False
-        t = t_new
+                    break
+                r = run[l]
+                status[r], t_stop[r], n_steps[r] = code, t[l], steps[l]
+                active[l] = False
+                if next_run < runs:
+                    _start(l, next_run, model, lean_batch, Y0, P, t_eval, rtol, atol, Y,
+                           YT, K, PL, TS, t, h, run, steps, k_next, rejected, n, S, out,
+                           ys, dys)
+                    next_run += 1
+                    active[l] = True
+            if active[l]:
+                n_active += 1
+                if t[l] + h[l] > t_end:
+                    h[l] = t_end - t[l]
+        if n_active == 0:
+            break
         for i in range(n):
-            y[i] = y_new[i]
-            K[0, i] = K[_NS, i]
-        h *= factor
-    return 0, t, steps
+            for l in range(S):
+                H[i * S + l] = h[l]
+        # Stages 1..15 of every lane at once, from one site in the code (each inlined
+        # copy would add reference counting that numba cannot prune in a function this
+        # size). Stage 12 (A[12] = B, c = 1) is the new solution; after it, the error
+        # test, and stages 13..15 (dense output) only when a lane samples in this step.
+        # Lanes without a run repeat harmless arithmetic on their last state.
+        need_dense = False
+        s = 1
+        while s < 16:
+            _combine(YT, 0, K, m, A_J, A_V, A_N, s)
+            for k in range(m):
+                YT[k] = Y[k] + H[k] * YT[k]
+            if not lean_batch:
+                c = C[s]
+                for l in range(S):
+                    TS[l] = t[l] + c * h[l]
+            if lean_batch:
+                _rhs_lean(YT, PL, K, s * m, S, 0, S)
+            else:
+                _rhs_lanes_general(model, TS, YT, P, run, n, S, K, s * m, 0, S, ys, dys)
+            if s == _NS:
+                for k in range(m):
+                    YN[k] = YT[k]
+                # error estimate of every lane
+                _combine(E5v, 0, K, m, E5_J, E5_V, E5_N, 0)
+                _combine(E3v, 0, K, m, E3_J, E3_V, E3_N, 0)
+                for k in range(m):
+                    sc = atol + max(abs(Y[k]), abs(YN[k])) * rtol
+                    E5v[k] = (E5v[k] / sc) ** 2
+                    E3v[k] = (E3v[k] / sc) ** 2
+                for l in range(S):
+                    err5[l] = 0.0
+                    err3[l] = 0.0
+                for i in range(n):
+                    for l in range(S):
+                        err5[l] += E5v[i * S + l]
+                        err3[l] += E3v[i * S + l]
+                # accept or reject, lane by lane
+                for l in range(S):
+                    accept[l] = False
+                    if not active[l]:
+                        continue
+                    if err5[l] == 0.0 and err3[l] == 0.0:
+                        e = 0.0
+                    else:
+                        e = abs(h[l]) * err5[l] / np.sqrt((err5[l] + 0.01 * err3[l]) * n)
+                    if not np.isfinite(e):
+                        e = 1e300
+                    err[l] = e
+                    if e >= 1.0:
+                        h[l] *= max(MIN_FACTOR, SAFETY * e ** (-1.0 / 8.0))
+                        rejected[l] = True
+                        continue
+                    steps[l] += 1
+                    finite = True
+                    for i in range(n):
+                        if not np.isfinite(YN[i * S + l]):
+                            finite = False
+                    if not finite:              # non-finite state: the run stops here
+                        r = run[l]
+                        status[r], t_stop[r], n_steps[r] = 2, t[l] + h[l], steps[l]
+                        active[l] = False
+                        if next_run < runs:
+                            _start(l, next_run, model, lean_batch, Y0, P, t_eval, rtol,
+                                   atol, Y, YT, K, PL, TS, t, h, run, steps, k_next,
+                                   rejected, n, S, out, ys, dys)
+                            next_run += 1
+                            active[l] = True
+                        continue
+                    accept[l] = True
+                    if k_next[l] < n_samples and t_eval[k_next[l]] <= t[l] + h[l]:
+                        need_dense = True
+                    if contact[run[l]] > 0.0 and _distance(
+                            YN[l], YN[S + l], YN[2 * S + l], YN[6 * S + l], YN[7 * S + l],
+                            YN[8 * S + l]) < contact[run[l]]:
+                        need_dense = True
+                if not need_dense:
+                    break
+            s += 1
+        if need_dense:
+            # coefficients of the 7th-order interpolant
+            for k in range(m):
+                dy = YN[k] - Y[k]
+                F[k] = dy
+                F[m + k] = H[k] * K[k] - dy
+                F[2 * m + k] = 2.0 * dy - H[k] * (K[_NS * m + k] + K[k])
+            for q in range(4):
+                fb = (3 + q) * m
+                _combine(F, fb, K, m, D_J, D_V, D_N, q)
+                for k in range(m):
+                    F[fb + k] *= H[k]
+        # accepted lanes: collision, samples, advance
+        for l in range(S):
+            if not accept[l]:
+                continue
+            r = run[l]
+            t_new = t[l] + h[l]
+            t_lim = t_new
+            if need_dense:
+                # lane l's interpolant, contiguous: 7 coefficient rows, then y_old
+                for q in range(7):
+                    for i in range(n):
+                        G[q * n + i] = F[q * m + i * S + l]
+                for i in range(n):
+                    G[7 * n + i] = Y[i * S + l]
+            hit = contact[r] > 0.0 and _distance(
+                YN[l], YN[S + l], YN[2 * S + l], YN[6 * S + l], YN[7 * S + l],
+                YN[8 * S + l]) < contact[r]
+            if hit:
+                # bisect the interpolant for the first crossing of the contact distance
+                lo, hi = 0.0, 1.0
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    if _distance(_interpolate(G, n, mid, 0), _interpolate(G, n, mid, 1),
+                                 _interpolate(G, n, mid, 2), _interpolate(G, n, mid, 6),
+                                 _interpolate(G, n, mid, 7),
+                                 _interpolate(G, n, mid, 8)) < contact[r]:
+                        hi = mid
+                    else:
+                        lo = mid
+                t_lim = t[l] + hi * h[l]
+            kn = k_next[l]
+            tl = t[l]
+            hl = h[l]
+            while kn < n_samples and t_eval[kn] <= t_lim:
+                if t_eval[kn] == t_new:
+                    for i in range(n):
+                        out[r, kn, i] = YN[i * S + l]
+                else:
+                    # the interpolant written out here, not called: a helper taking
+                    # arrays would cost two reference-count round trips per sample
+                    x = (t_eval[kn] - tl) / hl
+                    x1 = 1.0 - x
+                    for i in range(n):
+                        acc = G[6 * n + i] * x
+                        acc = (acc + G[5 * n + i]) * x1
+                        acc = (acc + G[4 * n + i]) * x
+                        acc = (acc + G[3 * n + i]) * x1
+                        acc = (acc + G[2 * n + i]) * x
+                        acc = (acc + G[n + i]) * x1
+                        acc = (acc + G[i]) * x
+                        out[r, kn, i] = acc + G[7 * n + i]
+                kn += 1
+            k_next[l] = kn
+            if hit:
+                status[r], t_stop[r], n_steps[r] = 1, t_lim, steps[l]
+            else:
+                e = err[l]
+                if e == 0.0:
+                    factor = MAX_FACTOR
+                else:
+                    factor = min(MAX_FACTOR, SAFETY * e ** (-1.0 / 8.0))
+                if rejected[l]:
+                    factor = min(1.0, factor)
+                rejected[l] = False
+                t[l] = t_new
+                for i in range(n):
+                    Y[i * S + l] = YN[i * S + l]
+                    K[i * S + l] = K[_NS * m + i * S + l]
+                h[l] *= factor
+                if t_new < t_end:
+                    continue
+                status[r], t_stop[r], n_steps[r] = 0, t_new, steps[l]
+            # the run is over: the lane takes the next one
+            active[l] = False
+            if next_run < runs:
+                _start(l, next_run, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT,
+                       K, PL, TS, t, h, run, steps, k_next, rejected, n, S, out, ys, dys)
+                next_run += 1
+                active[l] = True
+
+
+@njit(cache=True, error_model="numpy")
+def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
+    """Integrate one run: :func:`integrate_batch` with a batch of one.
+
+    ``y0`` (n,), ``p`` (n_params,), ``contact`` a float, ``out`` (len(t_eval), n).
+
+    Returns
+    -------
+    (status, t_stop, n_steps)
+    """
+    status = np.zeros(1, np.int64)
+    t_stop = np.zeros(1)
+    n_steps = np.zeros(1, np.int64)
+    integrate_batch(model, y0.reshape((1, y0.size)), p.reshape((1, p.size)), t_eval, rtol,
+                    atol, np.full(1, contact), max_steps,
+                    out.reshape((1, out.shape[0], out.shape[1])), status, t_stop, n_steps)
+    return status[0], t_stop[0], n_steps[0]
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def integrate_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
-                   t_stop, n_steps):
-    """Run :func:`integrate` for each row of ``Y0`` and ``P`` in parallel.
+                   t_stop, n_steps, block=64):
+    """:func:`integrate_batch` over blocks of ``block`` runs, in parallel.
 
     ``out`` is (runs, len(t_eval), n); ``status``, ``t_stop``, ``n_steps`` are (runs,).
-    Each run is independent, so the result does not depend on the thread count.
+    Every run's result is the one it gets alone, whatever the threads and blocks.
     """
-    for k in prange(Y0.shape[0]):
-        s, ts, ns = integrate(model, Y0[k], P[k], t_eval, rtol, atol, contact[k],
-                              max_steps, out[k])
-        status[k] = s
-        t_stop[k] = ts
-        n_steps[k] = ns
+    runs = Y0.shape[0]
+    for b in prange((runs + block - 1) // block):
+        lo = b * block
+        hi = min(runs, lo + block)
+        integrate_batch(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol, contact[lo:hi],
+                        max_steps, out[lo:hi], status[lo:hi], t_stop[lo:hi], n_steps[lo:hi])

@@ -69,14 +69,27 @@ def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def craft_derivatives(x, y, z, vx, vy, vz, ax, ay, az, Rn):
+    """Derivatives of one craft's Hill-frame offset and rate under gravity and ``a``.
+
+    Shared by the single-run right-hand side and the lane-vectorised one of the
+    ensemble engine (:func:`rhs_relative_lanes`), so both evaluate the same
+    expressions in the same order and give the same bits.
+    """
+    gx, gy, gz = gravity_difference(x, y, z, Rn)
+    return vx, vy, vz, 2.0 * vy + x + gx + ax, -2.0 * vx + y + gy + ay, gz + az
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _relative_craft(y, k, ax, ay, az, Rn, dy):
-    gx, gy, gz = gravity_difference(y[k], y[k + 1], y[k + 2], Rn)
-    dy[k] = y[k + 3]
-    dy[k + 1] = y[k + 4]
-    dy[k + 2] = y[k + 5]
-    dy[k + 3] = 2.0 * y[k + 4] + y[k] + gx + ax
-    dy[k + 4] = -2.0 * y[k + 3] + y[k + 1] + gy + ay
-    dy[k + 5] = gz + az
+    d0, d1, d2, d3, d4, d5 = craft_derivatives(y[k], y[k + 1], y[k + 2], y[k + 3],
+                                               y[k + 4], y[k + 5], ax, ay, az, Rn)
+    dy[k] = d0
+    dy[k + 1] = d1
+    dy[k + 2] = d2
+    dy[k + 3] = d3
+    dy[k + 4] = d4
+    dy[k + 5] = d5
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -89,8 +102,9 @@ def rhs_relative(t, y, p, dy):
     if p[P_THRUST] == 0.0 and not _perturbed(p):
         # charge control only: the lean path (the general one below costs 3-4x more
         # per call even when its thrust and perturbation terms are zero)
-        _relative_craft(y, 0, w1 * s * dx, w1 * s * dyy, w1 * s * dz, p[0], dy)
-        _relative_craft(y, 6, w2 * s * dx, w2 * s * dyy, w2 * s * dz, p[0], dy)
+        # (w * (s * d) is what the general path computes when its extra terms are 0)
+        _relative_craft(y, 0, w1 * (s * dx), w1 * (s * dyy), w1 * (s * dz), p[0], dy)
+        _relative_craft(y, 6, w2 * (s * dx), w2 * (s * dyy), w2 * (s * dz), p[0], dy)
         return
     tx, ty, tz = thrust_feedback(dx, dyy, dz, ddx, ddy, ddz, p)
     e1x, e1y, e1z, e2x, e2y, e2z = _perturbations_hill(t, p)
@@ -98,6 +112,65 @@ def rhs_relative(t, y, p, dy):
                     w1 * (s * dz + tz) + e1z, p[0], dy)
     _relative_craft(y, 6, w2 * (s * dx + tx) + e2x, w2 * (s * dyy + ty) + e2y,
                     w2 * (s * dz + tz) + e2z, p[0], dy)
+
+
+#: lanes of the ensemble engine: runs stepped side by side. Entry i of lane l of a
+#: batch of S lanes sits at ``i * S + l``; with S = LANES, a compile-time constant,
+#: LLVM sees the rows of one array as disjoint and vectorises the loop over lanes of
+#: :func:`rhs_relative_lanes` (AVX2: 4 doubles per instruction).
+LANES = 16
+#: parameters the lean lane right-hand side reads (p[0:7], lane-major copy)
+NLEAN = 7
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def lean(p):
+    """True when ``p`` is charge control only, in vacuum: :func:`rhs_relative_lanes` applies."""
+    return p[P_THRUST] == 0.0 and p[7] == 0.0 and not _perturbed(p)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def rhs_relative_lanes(Y, PL, DY, off, S, lo, hi):
+    """The lean path of :func:`rhs_relative` for lanes ``lo..hi-1`` of a batch of S lanes.
+
+    ``Y`` and ``DY[off:]`` hold entry i of lane l at ``i * S + l``; ``PL`` holds
+    p[0:NLEAN] the same way. The loop over lanes has no branches or calls, so with
+    ``S = LANES`` it compiles to vector instructions; every lane gets the bits
+    :func:`rhs_relative` gives for it alone (same expressions, same order, IEEE
+    operations only).
+    """
+    for l in range(lo, hi):
+        dx, dyy, dz = Y[l] - Y[6 * S + l], Y[S + l] - Y[7 * S + l], Y[2 * S + l] - Y[8 * S + l]
+        ddx, ddy = Y[3 * S + l] - Y[9 * S + l], Y[4 * S + l] - Y[10 * S + l]
+        ddz = Y[5 * S + l] - Y[11 * S + l]
+        L = math.sqrt(dx * dx + dyy * dyy + dz * dz)
+        Ld = (dx * ddx + dyy * ddy + dz * ddz) / L
+        Q = charge_feedback(L, Ld, PL[6 * S + l], 0.0, PL[3 * S + l], PL[4 * S + l],
+                            PL[5 * S + l])
+        s = Q / (L * L * L)
+        Rn = PL[l]
+        # scalars in, scalars out: a helper taking the arrays would add reference
+        # counting that numba cannot prune inside the engine
+        w = PL[S + l]
+        d0, d1, d2, d3, d4, d5 = craft_derivatives(
+            Y[l], Y[S + l], Y[2 * S + l], Y[3 * S + l], Y[4 * S + l], Y[5 * S + l],
+            w * (s * dx), w * (s * dyy), w * (s * dz), Rn)
+        DY[off + l] = d0
+        DY[off + S + l] = d1
+        DY[off + 2 * S + l] = d2
+        DY[off + 3 * S + l] = d3
+        DY[off + 4 * S + l] = d4
+        DY[off + 5 * S + l] = d5
+        w = -PL[2 * S + l]
+        d0, d1, d2, d3, d4, d5 = craft_derivatives(
+            Y[6 * S + l], Y[7 * S + l], Y[8 * S + l], Y[9 * S + l], Y[10 * S + l],
+            Y[11 * S + l], w * (s * dx), w * (s * dyy), w * (s * dz), Rn)
+        DY[off + 6 * S + l] = d0
+        DY[off + 7 * S + l] = d1
+        DY[off + 8 * S + l] = d2
+        DY[off + 9 * S + l] = d3
+        DY[off + 10 * S + l] = d4
+        DY[off + 11 * S + l] = d5
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..control import thrust_feedback
-from .engine import integrate
+from .engine import integrate_batch
 
 CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset", "F1", "F2", "F3")
 NCHAN = len(CHANNELS)
@@ -147,41 +147,54 @@ def inertial_to_relative_sample(tau, y, Rn, out):
         out[k + 5] = y[k + 5]
 
 
+#: memory for the states of one block of runs in flight, per thread (bytes)
+BLOCK_BYTES = 64 * 2**20
+
+
+def block_size(samples, n=12, lanes=64):
+    """Runs per block of :func:`integrate_observe_many`: up to ``lanes``, within
+    :data:`BLOCK_BYTES` of sampled states (at least one run)."""
+    return int(max(1, min(lanes, BLOCK_BYTES // (samples * n * 8))))
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales,
-                           inertial, obs, status, t_stop, n_steps):
-    """Integrate each run and observe its samples, in parallel over runs.
+                           inertial, obs, status, t_stop, n_steps, block):
+    """Integrate each run and observe its samples, in parallel over blocks of runs.
 
     ``scales`` is ``(m1, m2, l0, q0, omega)`` (kg, kg, m, C^2, rad/s). ``obs`` (runs, channels,
     samples) receives the channels, one contiguous series per channel; samples after a run stopped are
     NaN. ``inertial`` says the states are inertial (converted before observing).
-    Runs are independent: the result does not depend on the number of threads.
+    Each block of ``block`` runs is one :func:`coulomb_tether.dynamics.engine.integrate_batch`
+    (runs side by side in vector lanes); every run's result is the one it gets alone, so
+    the result does not depend on the number of threads or the block size.
     """
     n_samples = t_eval.size
-    for k in prange(Y0.shape[0]):
-        buf = np.empty((n_samples, 12))
-        s, ts, ns = integrate(model, Y0[k], P[k], t_eval, rtol, atol, contact[k],
-                              max_steps, buf)
-        status[k] = s
-        t_stop[k] = ts
-        n_steps[k] = ns
-        Rn = P[k, 0]
+    runs = Y0.shape[0]
+    for b in prange((runs + block - 1) // block):
+        lo = b * block
+        hi = min(runs, lo + block)
+        buf = np.empty((hi - lo, n_samples, Y0.shape[1]))
+        integrate_batch(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol, contact[lo:hi],
+                        max_steps, buf, status[lo:hi], t_stop[lo:hi], n_steps[lo:hi])
         rel = np.empty(12)
         row = np.empty(NCHAN)
-        for j in range(n_samples):
-            if s != 0 and t_eval[j] > ts:
+        for k in range(lo, hi):
+            s, ts = status[k], t_stop[k]
+            for j in range(n_samples):
+                if s != 0 and t_eval[j] > ts:
+                    for c in range(NCHAN):
+                        obs[k, c, j] = np.nan
+                    continue
+                if inertial:
+                    inertial_to_relative_sample(t_eval[j], buf[k - lo, j], P[k, 0], rel)
+                    observe_sample(rel, P[k], scales[0], scales[1], scales[2], scales[3],
+                                   scales[4], row)
+                else:
+                    observe_sample(buf[k - lo, j], P[k], scales[0], scales[1], scales[2],
+                                   scales[3], scales[4], row)
                 for c in range(NCHAN):
-                    obs[k, c, j] = np.nan
-                continue
-            if inertial:
-                inertial_to_relative_sample(t_eval[j], buf[j], Rn, rel)
-                observe_sample(rel, P[k], scales[0], scales[1], scales[2], scales[3], scales[4], row)
-            else:
-                observe_sample(buf[j], P[k], scales[0], scales[1], scales[2], scales[3], scales[4],
-                               row)
-            for c in range(NCHAN):
-                obs[k, c, j] = row[c]
-
+                    obs[k, c, j] = row[c]
 
 
 def named(problem, ch, axis=-1):

@@ -1,0 +1,145 @@
+"""The batch engine: runs stepped side by side in vector lanes never see each other.
+
+Every run of :func:`coulomb_tether.dynamics.engine.integrate_batch` must get exactly the
+bits it gets integrated alone (:func:`~coulomb_tether.dynamics.engine.integrate`, a batch
+of one), whatever its lane mates, their order, the block size or the thread count, on
+the vectorised charge-only path and on the general path (thrusters, perturbations,
+plasma, the inertial and the linear models), and when some lanes stop early and take
+the next run.
+"""
+
+import numpy as np
+import pytest
+
+from coulomb_tether import load_scenario
+from coulomb_tether.dynamics import engine
+from coulomb_tether.dynamics.equations import LANES, MODELS, lean, linear_params, to_inertial
+from coulomb_tether.dynamics.problem import build, initial_offsets
+
+RUNS = LANES * 2 + 5       # full lanes, then refills, then a partial last round
+
+
+def _initial_states(problem, scenario, n, seed, **spread):
+    rng = np.random.default_rng(seed)
+    base = scenario.to_dict()["initial"]
+    Y0 = np.empty((n, 12))
+    for i in range(n):
+        values = dict(base, **{k: rng.uniform(-v, v) for k, v in spread.items()})
+        Y0[i] = initial_offsets(problem.config, values, problem.l0, problem.omega,
+                                *problem.masses)
+    return Y0
+
+
+def _batch(model, Y0, P, tau, rtol, atol, contact, max_steps=10_000_000):
+    n = Y0.shape[0]
+    out = np.full((n, tau.size, Y0.shape[1]), np.nan)
+    status, t_stop, steps = np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64)
+    engine.integrate_batch(model, Y0, P, tau, rtol, atol, contact, max_steps, out, status,
+                           t_stop, steps)
+    return out, status, t_stop, steps
+
+
+def _single(model, y0, p, tau, rtol, atol, contact, max_steps=10_000_000):
+    out = np.full((tau.size, y0.size), np.nan)
+    status, t_stop, steps = engine.integrate(model, y0, p, tau, rtol, atol, contact,
+                                             max_steps, out)
+    return out, status, t_stop, steps
+
+
+def _assert_runs_equal_singles(model, Y0, P, tau, rtol, atol, contact, **kw):
+    out, status, t_stop, steps = _batch(model, Y0, P, tau, rtol, atol, contact, **kw)
+    for k in range(Y0.shape[0]):
+        o, s, ts, ns = _single(model, Y0[k], P[k], tau, rtol, atol, contact[k], **kw)
+        assert (status[k], t_stop[k], steps[k]) == (s, ts, ns), k
+        assert np.array_equal(out[k], o, equal_nan=True), k
+    return out, status, t_stop, steps
+
+
+def _nonlinear_case(name, overrides=None, dynamics="relative"):
+    scn = load_scenario(name).replace({"simulation.duration": 20000.0,
+                                       "simulation.samples": 57, **(overrides or {})})
+    problem = build(scn)
+    spread = {"dL": 0.5, problem.config.angles[0]: 0.05}
+    Y0 = _initial_states(problem, scn, RUNS, 7, **spread)
+    if dynamics == "inertial":
+        Y0 = to_inertial(0.0, Y0, problem.rn)
+    P = np.broadcast_to(problem.p, (RUNS, problem.p.size)).copy()
+    return problem, Y0, P
+
+
+@pytest.mark.parametrize("name, overrides, dynamics, vectorised", [
+    ("radial-regulation", None, "relative", True),
+    ("radial-regulation", None, "inertial", False),
+    ("radial-regulation", {"plasma.debye_length": 40.0}, "relative", False),
+    ("along-track-srp", None, "relative", False),
+    ("orbit-normal-regulation", None, "relative", False),
+])
+def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, vectorised):
+    problem, Y0, P = _nonlinear_case(name, overrides, dynamics)
+    if dynamics == "relative":
+        assert bool(lean(problem.p)) == vectorised
+    _assert_runs_equal_singles(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
+                               problem.atol, np.zeros(RUNS))
+
+
+def test_linear_model_lanes_equal_single_runs():
+    rng = np.random.default_rng(3)
+    n = 6
+    A = rng.normal(size=(n, n)) - 3.0 * np.eye(n)
+    p = linear_params(A)
+    Y0 = rng.normal(size=(RUNS, n))
+    P = np.broadcast_to(p, (RUNS, p.size)).copy()
+    tau = np.linspace(0.0, 5.0, 41)
+    _assert_runs_equal_singles(MODELS["linear"], Y0, P, tau, 1e-11, 1e-13, np.zeros(RUNS))
+
+
+def test_result_does_not_depend_on_order_block_or_threads():
+    import numba
+
+    problem, Y0, P = _nonlinear_case("radial-regulation")
+    tau, rtol, atol = problem.tau, problem.rtol, problem.atol
+    ref = _batch(0, Y0, P, tau, rtol, atol, np.zeros(RUNS))
+    perm = np.random.default_rng(5).permutation(RUNS)
+    shuffled = _batch(0, Y0[perm], P[perm], tau, rtol, atol, np.zeros(RUNS))
+    for a, b in zip(ref, shuffled):
+        assert np.array_equal(a[perm], b)
+    previous = numba.get_num_threads()
+    try:
+        for threads, block in ((1, 3), (numba.config.NUMBA_NUM_THREADS, 11)):
+            numba.set_num_threads(threads)
+            out = np.empty_like(ref[0])
+            status, t_stop, steps = (np.empty(RUNS, np.int64), np.empty(RUNS),
+                                     np.empty(RUNS, np.int64))
+            engine.integrate_many(0, Y0, P, tau, rtol, atol, np.zeros(RUNS), 10_000_000,
+                                  out, status, t_stop, steps, block)
+            for a, b in zip(ref, (out, status, t_stop, steps)):
+                assert np.array_equal(a, b)
+    finally:
+        numba.set_num_threads(previous)
+
+
+def test_stopped_runs_free_their_lanes_without_touching_the_others(table41):
+    """Collisions, non-finite states and the step budget stop single lanes; the lane
+    takes the next run and every run still matches its single integration."""
+    scn = table41.replace({"simulation.duration": 43200.0, "simulation.samples": 101})
+    problem = build(scn)
+    Y0 = _initial_states(problem, scn, RUNS, 9, dL=0.5, psi=0.05)
+    lc = problem.l0 * problem.omega
+    colliding = [1, 4, 17, 30]
+    for k in colliding:                       # closing at 1 m/s: contact within a minute
+        Y0[k, 3:6] += 0.5 / lc * (Y0[k, 6:9] - Y0[k, 0:3])
+        Y0[k, 9:12] -= 0.5 / lc * (Y0[k, 6:9] - Y0[k, 0:3])
+    Y0[9, 0] = np.inf                         # non-finite from the start
+    P = np.broadcast_to(problem.p, (RUNS, problem.p.size)).copy()
+    contact = np.full(RUNS, (problem.radii[0] + problem.radii[1]) / problem.l0)
+    out, status, t_stop, _ = _assert_runs_equal_singles(
+        0, Y0, P, problem.tau, problem.rtol, problem.atol, contact)
+    assert list(np.flatnonzero(status == 1)) == colliding
+    assert status[9] == 2 and (status[[k for k in range(RUNS)
+                                       if k not in colliding + [9]]] == 0).all()
+    assert (t_stop[colliding] < problem.tau[-1]).all()
+    # the step budget stops every lane at the same count
+    out, status, t_stop, steps = _assert_runs_equal_singles(
+        0, Y0[:LANES + 3], P[:LANES + 3], problem.tau, problem.rtol, problem.atol,
+        np.zeros(LANES + 3), max_steps=25)
+    assert (status[np.isfinite(Y0[:LANES + 3]).all(axis=1)] == 4).all()
