@@ -97,6 +97,42 @@ def heyoka_run(ta, problem):
     return taylor.propagate(problem, ta)[0]
 
 
+def heyoka_batch(problem, Y0, threads):
+    """heyoka's batch mode (one SIMD-width batch integrator per thread), all runs of Y0.
+
+    The integrators are built outside the timing; returns ``run()`` for ``_best``.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    import heyoka as hy
+
+    B = hy.recommended_simd_size()
+    sys_ = taylor.system(problem)
+    tas = [hy.taylor_adaptive_batch(sys_, np.zeros((12, B)), compact_mode=False)
+           for _ in range(threads)]
+    grid = np.repeat(np.asarray(problem.tau, dtype=float)[:, None], B, axis=1)
+    chunks = [Y0[i:i + B] for i in range(0, Y0.shape[0], B)]
+    out = np.empty((Y0.shape[0], problem.tau.size, 12))
+
+    def work(w):
+        ta = tas[w]
+        for c in range(w, len(chunks), threads):
+            y = chunks[c]
+            state = np.zeros((12, B))
+            state[:, :y.shape[0]] = y.T
+            ta.set_time(float(problem.tau[0]))
+            ta.state[:] = state
+            _, res = ta.propagate_grid(grid)
+            out[c * B:c * B + y.shape[0]] = np.moveaxis(res, 2, 0)[:y.shape[0]]
+
+    def run():
+        with ThreadPoolExecutor(threads) as pool:
+            list(pool.map(work, range(threads)))
+        return out
+
+    return run
+
+
 # ------------------------------------------------------------------- workloads
 
 def _errors(problem, y, ref):
@@ -138,12 +174,12 @@ def w1(small):
 
 
 def _ensemble_inputs(problem, scn, n, seed=2026):
-    rng = np.random.default_rng(seed)
+    """Initial states (n, 12) of the runs of :func:`_ensemble_values`."""
     base = scn.to_dict()["initial"]
+    values = _ensemble_values(scn, n, seed)
     Y0 = np.empty((n, 12))
     for i in range(n):
-        v = dict(base, dL=rng.uniform(-1, 1), psi=rng.uniform(-0.1, 0.1),
-                 theta=rng.uniform(-0.1, 0.1))
+        v = dict(base, **{k.split(".")[1]: a[i] for k, a in values.items()})
         Y0[i] = initial_offsets(problem.config, v, problem.l0, problem.omega,
                                 *problem.masses)
     return Y0
@@ -181,21 +217,71 @@ def w2(small):
     t_par = _best(lambda: _many(problem, Y0, cores, par), 3 if small else 7)[0]
     t_ser = _best(lambda: _many(problem, Y0, 1, ser), 1)[0]
     identical = np.array_equal(par, ser)
+    # the public API, observation into the dataset included
+    inputs = _ensemble_values(scn, n)
+    ct.simulate_ensemble(scn, {k: v[:2] for k, v in inputs.items()})
+    t_api = _best(lambda: ct.simulate_ensemble(scn, inputs), 1 if small else 3)[0]
     # the baseline is timed on a few runs and scaled (it is ~100x slower)
     k = 2 if small else 8
     t_sp = _best(lambda: [scipy_baseline(_with_y0(problem, y)) for y in Y0[:k]], 1)[0] / k
     print(f"W2: {n} runs x {problem.tau.size} samples, {cores} threads")
     print(f"  ours parallel : {n / t_par:9.0f} runs/s ({t_par:.3f} s); serial "
           f"{n / t_ser:.0f} runs/s; parallel == serial bit for bit: {identical}")
+    print(f"  ours, API     : {n / t_api:9.0f} runs/s (simulate_ensemble, observed "
+          "variables into an xarray Dataset)")
     print(f"  baseline      : {1 / t_sp:9.1f} runs/s (serial, from {k} runs); ratio "
           f"{t_sp * n / t_par:.0f}x")
     if heyoka_available():
         ta = heyoka_integrator(problem)
         t_hy = _best(lambda: [heyoka_run(ta, _with_y0(problem, y)) for y in Y0], 1)[0]
         print(f"  heyoka        : {n / t_hy:9.0f} runs/s (one integrator, serial)")
+        run = heyoka_batch(problem, Y0, cores)
+        run()
+        t_hb, y_hb = _best(run, 3 if small else 5)
+        print(f"  heyoka batch  : {n / t_hb:9.0f} runs/s (batch mode, SIMD width "
+              f"{taylor_simd()}, {cores} threads); ours is {t_hb / t_par:.1f}x faster")
+        _accuracy_matched(problem, Y0, cores, y_hb, t_hb)
     print(f"  bar (>= 5000 runs/s, identical): "
           f"{'met' if n / t_par >= 5000 and identical else 'NOT met'}")
     return n / t_par, identical
+
+
+#: tolerances at which our engine matches heyoka's accuracy on W1 (about 3e-14 m in L;
+#: heyoka at machine epsilon gives about 1.4e-14 m)
+MATCHED_RTOL, MATCHED_ATOL = 3e-15, 3e-17
+
+
+def _accuracy_matched(problem, Y0, cores, y_hb, t_hb):
+    """The stretch goal: ours at heyoka's accuracy against heyoka's batch mode."""
+    from dataclasses import replace
+
+    tight = replace(problem, rtol=MATCHED_RTOL, atol=MATCHED_ATOL)
+    out = np.empty((Y0.shape[0], problem.tau.size, 12))
+    _many(tight, Y0[:2], cores, out[:2])
+    t = _best(lambda: _many(tight, Y0, cores, out), 3)[0]
+    # both against each other: the largest difference in L over all runs and samples
+    dL = max(np.abs(observe_nonlinear(problem, out[k])["L"]
+                    - observe_nonlinear(problem, y_hb[k])["L"]).max()
+             for k in range(0, Y0.shape[0], max(1, Y0.shape[0] // 16)))
+    print(f"  at heyoka's accuracy (rtol {MATCHED_RTOL:g}): ours {Y0.shape[0] / t:.0f} "
+          f"runs/s = {t_hb / t:.1f}x heyoka batch (goal 2x); max |L ours - L heyoka| "
+          f"{dL:.1e} m")
+
+
+def taylor_simd():
+    import heyoka as hy
+
+    return hy.recommended_simd_size()
+
+
+def _ensemble_values(scn, n, seed=2026):
+    rng = np.random.default_rng(seed)
+    values = {"initial.dL": [], "initial.psi": [], "initial.theta": []}
+    for _ in range(n):
+        values["initial.dL"].append(rng.uniform(-1, 1))
+        values["initial.psi"].append(rng.uniform(-0.1, 0.1))
+        values["initial.theta"].append(rng.uniform(-0.1, 0.1))
+    return {k: np.array(v) for k, v in values.items()}
 
 
 def _with_y0(problem, y0):

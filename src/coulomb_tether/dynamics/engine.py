@@ -99,6 +99,8 @@ def _rhs_lean(Y, PL, K, off, S, lo, hi):
     """The charge-only right-hand side of lanes ``lo..hi-1`` into ``K[off:]``."""
     if S == LANES:          # the constant stride lets LLVM vectorise over lanes
         rhs_relative_lanes(Y, PL, K, off, LANES, lo, hi)
+    elif S == 1:            # a single run: constant offsets, as a scalar RHS has
+        rhs_relative_lanes(Y, PL, K, off, 1, lo, hi)
     else:
         rhs_relative_lanes(Y, PL, K, off, S, lo, hi)
 

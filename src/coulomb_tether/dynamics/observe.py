@@ -211,5 +211,6 @@ def named(problem, ch, axis=-1):
     a1, a2 = problem.config.angles
     names = {"a1": a1, "a2": a2}
     thrusters = set(problem.config.thrusters)
-    return {names.get(c, c): np.take(ch, i, axis=axis) for i, c in enumerate(CHANNELS)
+    per_channel = np.moveaxis(ch, axis, 0)          # views, not copies
+    return {names.get(c, c): per_channel[i] for i, c in enumerate(CHANNELS)
             if not c.startswith("F") or c in thrusters}

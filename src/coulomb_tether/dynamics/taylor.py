@@ -26,15 +26,8 @@ def supports(problem):
     return p[P_THRUST] == 0 and not np.any(p[P_PERTURB1:P_PERTURB2 + 3] != 0) and p[7] == 0
 
 
-def integrator(problem, tol=None):
-    """A ``heyoka.taylor_adaptive`` for the Encke form of ``problem`` (nondimensional).
-
-    Parameters
-    ----------
-    problem : coulomb_tether.dynamics.problem.Problem
-    tol : float, optional
-        heyoka's tolerance (default: machine epsilon).
-    """
+def system(problem):
+    """The Encke equations of ``problem`` as heyoka's ``[(variable, expression), ...]``."""
     import heyoka as hy
 
     p = problem.p
@@ -57,9 +50,23 @@ def integrator(problem, tol=None):
                 -2.0 * v[0] + x[1] + g[1] + wc * s * r[1],
                 g[2] + wc * s * r[2]]
 
-    f = craft(x1, v1, w1) + craft(x2, v2, -w2)
+    return list(zip(st, craft(x1, v1, w1) + craft(x2, v2, -w2)))
+
+
+def integrator(problem, tol=None):
+    """A ``heyoka.taylor_adaptive`` for the Encke form of ``problem`` (nondimensional).
+
+    Parameters
+    ----------
+    problem : coulomb_tether.dynamics.problem.Problem
+    tol : float, optional
+        heyoka's tolerance (default: machine epsilon).
+    """
+    import heyoka as hy
+
     kwargs = {} if tol is None else {"tol": tol}
-    return hy.taylor_adaptive(list(zip(st, f)), list(problem.y0), compact_mode=False, **kwargs)
+    return hy.taylor_adaptive(system(problem), list(problem.y0), compact_mode=False,
+                              **kwargs)
 
 
 def propagate(problem, ta=None):
