@@ -99,30 +99,18 @@ def _rhs_lean(Y, PL, K, off, S, lo, hi):
     """The charge-only right-hand side of lanes ``lo..hi-1`` into ``K[off:]``."""
     if S == LANES:          # the constant stride lets LLVM vectorise over lanes
         rhs_relative_lanes(Y, PL, K, off, LANES, lo, hi)
-    elif S == 1:            # a single run: constant offsets, as a scalar RHS has
-        rhs_relative_lanes(Y, PL, K, off, 1, lo, hi)
     else:
         rhs_relative_lanes(Y, PL, K, off, S, lo, hi)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _rhs_lanes(model, lean_batch, T, Y, PL, P, run, n, S, K, off, lo, hi, ys, dys):
-    """Right-hand side of lanes ``lo..hi-1`` of ``Y`` into ``K[off:]`` (S lanes).
-
-    For the engine's hot loop, which calls :func:`_rhs_lean` and
-    :func:`_rhs_lanes_general` itself: numba can only prune the reference counting of
-    an inlined helper's array arguments when the helper makes no calls that may fail.
-    """
-    if lean_batch:
-        _rhs_lean(Y, PL, K, off, S, lo, hi)
-    else:
-        _rhs_lanes_general(model, T, Y, P, run, n, S, K, off, lo, hi, ys, dys)
 
 
 @njit(cache=True, error_model="numpy")
 def _rhs_lanes_general(model, T, Y, P, run, n, S, K, off, lo, hi, ys, dys):
     """Any model, lane by lane through the single-run :func:`rhs` (one call site, so
-    the general right-hand side is compiled once)."""
+    the general right-hand side is compiled once).
+
+    For charge-only problems it gives the bits of :func:`_rhs_lean` (the same
+    expressions in the same order), so :func:`_start` uses it for every model.
+    """
     for l in range(lo, hi):
         for i in range(n):
             ys[i] = Y[i * S + l]
@@ -189,7 +177,7 @@ def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS,
     k_next[l] = 1
     rejected[l] = False
     TS[l] = t0
-    _rhs_lanes(model, lean_batch, TS, Y, PL, P, run, n, S, K, 0, l, l + 1, ys, dys)
+    _rhs_lanes_general(model, TS, Y, P, run, n, S, K, 0, l, l + 1, ys, dys)
     # initial step (Hairer, Norsett & Wanner, II.4)
     d0 = 0.0
     d1 = 0.0
@@ -205,7 +193,7 @@ def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS,
     for i in range(n):
         YT[i * S + l] = Y[i * S + l] + h0 * K[i * S + l]
     TS[l] = t0 + h0
-    _rhs_lanes(model, lean_batch, TS, YT, PL, P, run, n, S, K, n * S, l, l + 1, ys, dys)
+    _rhs_lanes_general(model, TS, YT, P, run, n, S, K, n * S, l, l + 1, ys, dys)
     d2 = 0.0
     for i in range(n):
         sc = atol + abs(Y[i * S + l]) * rtol
