@@ -31,6 +31,7 @@ import coulomb_tether as ct
 from coulomb_tether import constants
 from coulomb_tether.dynamics import engine, taylor
 from coulomb_tether.dynamics.equations import MODELS, to_inertial, to_relative
+from coulomb_tether.dynamics.observe import block_size
 from coulomb_tether.dynamics.problem import build, initial_offsets
 from coulomb_tether.dynamics.reference import propagate_reference
 from coulomb_tether.simulation import observe_nonlinear
@@ -196,7 +197,8 @@ def _many(problem, Y0, threads, out):
     numba.set_num_threads(threads)
     try:
         engine.integrate_many(MODELS["relative"], Y0, P, problem.tau, problem.rtol,
-                              problem.atol, np.zeros(n), 10_000_000, out, s, ts, ns)
+                              problem.atol, np.zeros(n), 10_000_000, out, s, ts, ns,
+                              block_size(problem.tau.size, n, threads))
     finally:
         numba.set_num_threads(previous)
     return out
@@ -240,9 +242,26 @@ def w2(small):
         t_hb, y_hb = _best(run, 3 if small else 5)
         print(f"  heyoka batch  : {n / t_hb:9.0f} runs/s (batch mode, SIMD width "
               f"{taylor_simd()}, {cores} threads); ours is {t_hb / t_par:.1f}x faster")
-        _accuracy_matched(problem, Y0, cores, y_hb, t_hb)
-    print(f"  bar (>= 5000 runs/s, identical): "
-          f"{'met' if n / t_par >= 5000 and identical else 'NOT met'}")
+        y_tight = _accuracy_matched(problem, Y0, cores, y_hb, t_hb)
+    # accuracy: a few runs against the extended-precision reference
+    check = list(range(0, n, n // (2 if small else 4)))
+    refs = {}
+    for c in check:
+        pc = _with_y0(problem, Y0[c])
+        refs[c] = (pc, observe_nonlinear(pc, propagate_reference(pc)[0].astype(float)))
+    rows = [("ours", lambda c: par[c]),
+            ("baseline", lambda c: scipy_baseline(refs[c][0]))]
+    if heyoka_available():
+        rows += [("heyoka batch", lambda c: y_hb[c]),
+                 (f"ours at rtol {MATCHED_RTOL:g}", lambda c: y_tight[c])]
+    print(f"  errors against the reference on runs {check}:")
+    for name, states in rows:
+        e = [_errors(refs[c][0], states(c), refs[c][1]) for c in check]
+        print(f"    {name:<22} max|dL err| {max(x[0] for x in e):.2e} m, "
+              f"max|angle err| {max(x[1] for x in e):.2e} rad")
+    verdict = "met" if n / t_par >= 5000 and identical else "NOT met"
+    print(f"  bar (>= 5000 runs/s, identical): {verdict}"
+          + (" (the bar is for the full size, 1,024 runs)" if small else ""))
     return n / t_par, identical
 
 
@@ -266,6 +285,7 @@ def _accuracy_matched(problem, Y0, cores, y_hb, t_hb):
     print(f"  at heyoka's accuracy (rtol {MATCHED_RTOL:g}): ours {Y0.shape[0] / t:.0f} "
           f"runs/s = {t_hb / t:.1f}x heyoka batch (goal 2x); max |L ours - L heyoka| "
           f"{dL:.1e} m")
+    return out
 
 
 def taylor_simd():

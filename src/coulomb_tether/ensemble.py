@@ -13,6 +13,7 @@ stop the ensemble; its ``status`` and ``message`` record what happened and when,
 its samples after the event are NaN.
 """
 
+import numba
 import numpy as np
 import xarray as xr
 
@@ -133,7 +134,7 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
                                    problem.atol, np.full(k, contact), 10_000_000,
                                    np.array([m1, m2, problem.l0, problem.q0, problem.omega]),
                                    dynamics == "inertial", ch, s, ts, ns,
-                                   block_size(samples))
+                                   block_size(samples, k, numba.get_num_threads()))
             status[start:stop], t_stop[start:stop], n_steps[start:stop] = s, ts, ns
             obs = named(problem, ch, axis=1)
             for var, values in obs.items():
@@ -150,8 +151,6 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
 
 
 def _set_threads(threads):
-    import numba
-
     previous = numba.get_num_threads()
     if threads is not None:
         if threads < 1 or threads > numba.config.NUMBA_NUM_THREADS:

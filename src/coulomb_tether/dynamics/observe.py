@@ -23,6 +23,7 @@ from numba import njit, prange
 
 from ..control import thrust_feedback
 from .engine import integrate_batch
+from .equations import LANES
 
 CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset", "F1", "F2", "F3")
 NCHAN = len(CHANNELS)
@@ -151,10 +152,13 @@ def inertial_to_relative_sample(tau, y, Rn, out):
 BLOCK_BYTES = 64 * 2**20
 
 
-def block_size(samples, n=12, lanes=64):
-    """Runs per block of :func:`integrate_observe_many`: up to ``lanes``, within
-    :data:`BLOCK_BYTES` of sampled states (at least one run)."""
-    return int(max(1, min(lanes, BLOCK_BYTES // (samples * n * 8))))
+def block_size(samples, runs, threads, n=12, cap=64):
+    """Runs per block of :func:`integrate_observe_many` (and of
+    :func:`coulomb_tether.dynamics.engine.integrate_many`): four blocks per thread, at
+    least :data:`~coulomb_tether.dynamics.equations.LANES` runs (full vector lanes), at
+    most ``cap``, and within :data:`BLOCK_BYTES` of sampled states (at least one run)."""
+    b = max(LANES, min(cap, -(-runs // (4 * max(1, threads)))))
+    return int(max(1, min(b, BLOCK_BYTES // (samples * n * 8))))
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
