@@ -143,3 +143,27 @@ def test_stopped_runs_free_their_lanes_without_touching_the_others(table41):
         0, Y0[:LANES + 3], P[:LANES + 3], problem.tau, problem.rtol, problem.atol,
         np.zeros(LANES + 3), max_steps=25)
     assert (status[np.isfinite(Y0[:LANES + 3]).all(axis=1)] == 4).all()
+
+
+def test_blow_ups_and_degenerate_intervals():
+    """A NaN derivative at the start and a solution overflowing mid-run both end with
+    status 2 (non-finite state), not a step-size underflow; a zero-length interval
+    returns the initial state at every sample."""
+    problem, Y0, P = _nonlinear_case("radial-regulation")
+    Y0 = Y0[:3].copy()
+    Y0[1] = 0.0                               # both craft at the chief: 0/0 in the RHS
+    out, status, t_stop, _ = _assert_runs_equal_singles(
+        0, Y0, P[:3], problem.tau, problem.rtol, problem.atol, np.zeros(3))
+    assert list(status) == [0, 2, 0] and t_stop[1] == problem.tau[0]
+    n = 4
+    A = 50.0 * np.eye(n)                      # e^(50 t) overflows near t = 14.2
+    tau = np.linspace(0.0, 20.0, 11)
+    Yl = np.ones((3, n))
+    Pl = np.broadcast_to(linear_params(A), (3, 1 + n * n)).copy()
+    _, status, t_stop, _ = _assert_runs_equal_singles(MODELS["linear"], Yl, Pl, tau,
+                                                      1e-10, 1e-12, np.zeros(3))
+    assert (status == 2).all() and (t_stop > 13.0).all() and (t_stop < 14.5).all()
+    out, status, t_stop, steps = _batch(0, Y0[[0, 2]], P[:2], np.zeros(3), problem.rtol,
+                                        problem.atol, np.zeros(2))
+    assert (status == 0).all() and (steps == 0).all()
+    assert np.array_equal(out, np.repeat(Y0[[0, 2]][:, None, :], 3, axis=1))

@@ -83,10 +83,9 @@ def _terms(rows):
     return J, V, N
 
 
-#: stage sums (rows of A), the solution (B), the error estimates (E5, E3) and the dense
-#: output (D) as nonzero terms: a third of DOP853's coefficients are zero
+#: stage sums (rows of A; row 12 is the solution, B), the error estimates (E5, E3) and
+#: the dense output (D) as nonzero terms: a third of DOP853's coefficients are zero
 A_J, A_V, A_N = _terms(np.tril(A, -1))
-B_J, B_V, B_N = _terms(np.concatenate([B, np.zeros(16 - B.size)]))
 E5_J, E5_V, E5_N = _terms(np.concatenate([E5, np.zeros(16 - E5.size)]))
 E3_J, E3_V, E3_N = _terms(np.concatenate([E3, np.zeros(16 - E3.size)]))
 D_J, D_V, D_N = _terms(D)
@@ -175,7 +174,7 @@ def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS,
     t[l] = t0
     steps[l] = 0
     k_next[l] = 1
-    rejected[l] = False
+    rejected[l] = 0
     TS[l] = t0
     _rhs_lanes_general(model, TS, Y, P, run, n, S, K, 0, l, l + 1, ys, dys)
     # initial step (Hairer, Norsett & Wanner, II.4)
@@ -204,6 +203,8 @@ def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS,
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
     h[l] = min(100 * h0, h1, t_end - t0)
+    if not (np.isfinite(d0) and np.isfinite(d1) and np.isfinite(d2)):
+        h[l] = np.nan           # a non-finite y0 or f(t0, y0): the run stops (status 2)
 
 
 @njit(cache=True, error_model="numpy")
@@ -239,7 +240,10 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     S = min(LANES, runs)          # lanes of this batch (the stride of its arrays)
     m = n * S
     n_samples = t_eval.size
+    if n_samples == 0 or runs == 0:
+        return
     t_end = t_eval[-1]
+    collisions = n >= 9           # the separation needs both craft's positions
     lean_batch = model == 0
     if lean_batch:
         for r in range(runs):
@@ -267,7 +271,7 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     run = np.zeros(S, np.int64)
     steps = np.zeros(S, np.int64)
     k_next = np.zeros(S, np.int64)
-    rejected = np.zeros(S, np.bool_)
+    rejected = np.zeros(S, np.int8)   # 1: last try rejected, 2: rejected as non-finite
     active = np.zeros(S, np.bool_)
     accept = np.zeros(S, np.bool_)
     next_run = 0
@@ -276,8 +280,9 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
             r = next_run
             next_run += 1
             if t_end <= t_eval[0]:
-                for i in range(n):
-                    out[r, 0, i] = Y0[r, i]
+                for k in range(n_samples):
+                    for i in range(n):
+                        out[r, k, i] = Y0[r, i]
                 status[r], t_stop[r], n_steps[r] = 0, t_eval[0], 0
                 continue
             _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS, t,
@@ -296,7 +301,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                 elif not np.isfinite(h[l]):     # non-finite initial state or f(t0, y0)
                     code = 2
                 elif h[l] < 10.0 * np.abs(np.nextafter(t[l], np.inf) - t[l]):
-                    code = 3
+                    # the step collapsed; on NaN or inf in the stages: a blow-up
+                    code = 2 if rejected[l] == 2 else 3
                 else:
                     break
                 r = run[l]
@@ -362,12 +368,13 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                         e = 0.0
                     else:
                         e = abs(h[l]) * err5[l] / np.sqrt((err5[l] + 0.01 * err3[l]) * n)
-                    if not np.isfinite(e):
+                    finite = np.isfinite(e)
+                    if not finite:
                         e = 1e300
                     err[l] = e
                     if e >= 1.0:
                         h[l] *= max(MIN_FACTOR, SAFETY * e ** (-1.0 / 8.0))
-                        rejected[l] = True
+                        rejected[l] = 1 if finite else 2
                         continue
                     steps[l] += 1
                     finite = True
@@ -376,7 +383,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                             finite = False
                     if not finite:              # non-finite state: the run stops here
                         r = run[l]
-                        status[r], t_stop[r], n_steps[r] = 2, t[l] + h[l], steps[l]
+                        # (stopped at the last finite state: no sample after t)
+                        status[r], t_stop[r], n_steps[r] = 2, t[l], steps[l] - 1
                         active[l] = False
                         if next_run < runs:
                             _start(l, next_run, model, lean_batch, Y0, P, t_eval, rtol,
@@ -388,7 +396,7 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                     accept[l] = True
                     if k_next[l] < n_samples and t_eval[k_next[l]] <= t[l] + h[l]:
                         need_dense = True
-                    if contact[run[l]] > 0.0 and _distance(
+                    if collisions and contact[run[l]] > 0.0 and _distance(
                             YN[l], YN[S + l], YN[2 * S + l], YN[6 * S + l], YN[7 * S + l],
                             YN[8 * S + l]) < contact[run[l]]:
                         need_dense = True
@@ -421,7 +429,7 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                         G[q * n + i] = F[q * m + i * S + l]
                 for i in range(n):
                     G[7 * n + i] = Y[i * S + l]
-            hit = contact[r] > 0.0 and _distance(
+            hit = collisions and contact[r] > 0.0 and _distance(
                 YN[l], YN[S + l], YN[2 * S + l], YN[6 * S + l], YN[7 * S + l],
                 YN[8 * S + l]) < contact[r]
             if hit:
@@ -470,7 +478,7 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                     factor = min(MAX_FACTOR, SAFETY * e ** (-1.0 / 8.0))
                 if rejected[l]:
                     factor = min(1.0, factor)
-                rejected[l] = False
+                rejected[l] = 0
                 t[l] = t_new
                 for i in range(n):
                     Y[i * S + l] = YN[i * S + l]
