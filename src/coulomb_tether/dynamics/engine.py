@@ -453,19 +453,9 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                     for i in range(n):
                         out[r, kn, i] = YN[i * S + l]
                 else:
-                    # the interpolant written out here, not called: a helper taking
-                    # arrays would cost two reference-count round trips per sample
                     x = (t_eval[kn] - tl) / hl
-                    x1 = 1.0 - x
                     for i in range(n):
-                        acc = G[6 * n + i] * x
-                        acc = (acc + G[5 * n + i]) * x1
-                        acc = (acc + G[4 * n + i]) * x
-                        acc = (acc + G[3 * n + i]) * x1
-                        acc = (acc + G[2 * n + i]) * x
-                        acc = (acc + G[n + i]) * x1
-                        acc = (acc + G[i]) * x
-                        out[r, kn, i] = acc + G[7 * n + i]
+                        out[r, kn, i] = _interpolate(G, n, x, i)
                 kn += 1
             k_next[l] = kn
             if hit:
