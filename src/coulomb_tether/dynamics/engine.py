@@ -91,11 +91,14 @@ E3_J, E3_V, E3_N = _terms(np.concatenate([E3, np.zeros(16 - E3.size)]))
 D_J, D_V, D_N = _terms(D)
 
 
-
-
 @njit(cache=True, inline="always", error_model="numpy")
 def _rhs_lean(Y, PL, K, off, S, lo, hi):
-    """The charge-only right-hand side of lanes ``lo..hi-1`` into ``K[off:]``."""
+    """The charge-only right-hand side of lanes ``lo..hi-1`` into ``K[off:]``.
+
+    The hot loop calls this and :func:`_rhs_lanes_general` under its own ``if``: numba
+    prunes the reference counts of an inlined helper's array arguments only when the
+    helper makes no call that may fail, and unpruned they cost a quarter of a run.
+    """
     if S == LANES:          # the constant stride lets LLVM vectorise over lanes
         rhs_relative_lanes(Y, PL, K, off, LANES, lo, hi)
     else:
