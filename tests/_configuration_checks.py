@@ -9,7 +9,8 @@ import numpy as np
 
 from coulomb_tether.configurations.base import (cartesian_from_spherical,
                                                 second_derivative_from_cartesian)
-from coulomb_tether.dynamics.equations import P_PERTURB1, rhs_relative
+from coulomb_tether.dynamics.equations import rhs_relative
+from coulomb_tether.dynamics.layout import PERTURB1
 
 
 def spherical_rhs(problem, x, p=None):
@@ -67,7 +68,7 @@ def input_jacobian(problem):
             pm[3] -= h / l0
         else:
             axis = body[int(name[-1]) - 1]
-            pp[P_PERTURB1:P_PERTURB1 + 3] = axis * h / l0
-            pm[P_PERTURB1:P_PERTURB1 + 3] = -axis * h / l0
+            pp[PERTURB1:PERTURB1 + 3] = axis * h / l0
+            pm[PERTURB1:PERTURB1 + 3] = -axis * h / l0
         cols.append((spherical_rhs(problem, x0, pp) - spherical_rhs(problem, x0, pm)) / (2 * h))
     return np.column_stack(cols), p0

@@ -15,8 +15,6 @@ R_EARTH = 6.378137e6
 #: Orbit rate of the geostationary chief orbit used throughout, rad/s (Table 4.1).
 OMEGA_GEO = 7.2915e-5
 
-#: Vacuum permittivity eps_0, F/m, chosen consistent with K_C = 1 / (4 pi eps_0).
-EPS0 = 1.0 / (4.0 * 3.141592653589793 * K_C)
 
 #: Solar radiation flux at 1 AU used in Section 5.4.3, W/m^2.
 SOLAR_FLUX = 1372.5398

@@ -5,13 +5,13 @@ engine: lengths in units of the reference length L0, time tau = Omega t, charge
 products in units of ``Q0 = Omega^2 L0^3 m1 m2 / ((m1 + m2) k_c)`` (C^2).
 """
 
-import math
 
 import numpy as np
 from numba import njit
 
 from .configurations.along_track import thrust_law as _along_track_thrust
 from .configurations.orbit_normal import thrust_law as _orbit_normal_thrust
+from .dynamics.layout import CONFIG, GAINS, L_REF
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -44,36 +44,22 @@ def allocate_charges(Q):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def debye_factor(L, inv_debye, yukawa):
-    """Screening factor of the Coulomb force at separation L (nondimensional).
-
-    ``exp(-L/ld)`` as Eq. 4.2 writes it, or the Yukawa gradient
-    ``exp(-L/ld) (1 + L/ld)`` (ERRATA). ``inv_debye = L0 / ld``; 0 means vacuum.
-    """
-    if inv_debye == 0.0:
-        return 1.0
-    x = L * inv_debye
-    f = math.exp(-x)
-    if yukawa:
-        f *= 1.0 + x
-    return f
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def thrust_feedback(dx, dy, dz, ddx, ddy, ddz, p):
     """Relative thrust acceleration ``F / mu_red`` (Hill axes, nondimensional).
 
     ``(dx, dy, dz)`` and ``(ddx, ddy, ddz)`` are the relative position and Hill-frame
     velocity of craft 1 with respect to craft 2 (units of L0 and L0 per tau); ``p`` is
-    the parameter vector of :mod:`coulomb_tether.dynamics.equations`, whose entry
-    ``p[9]`` selects the configuration's law (0: no thrusters, as for the radial
+    the parameter vector (:mod:`coulomb_tether.dynamics.layout`), whose entry
+    ``CONFIG`` selects the configuration's law (0: no thrusters, as for the radial
     tether; 1: along-track, Eq. 5.14 and 5.21; 2: orbit-normal, Eq. 5.25-5.26; the
     codes are the configurations' ``thrust_code``). The laws themselves live in the
     configuration modules; each configuration with thrusters adds one branch here.
     """
-    code = p[9]
+    code = p[CONFIG]
     if code == 1.0:
-        return _along_track_thrust(dx, dy, dz, ddx, ddy, ddz, p[6], p[10], p[11])
+        return _along_track_thrust(dx, dy, dz, ddx, ddy, ddz, p[L_REF], p[GAINS],
+                                   p[GAINS + 1])
     if code == 2.0:
-        return _orbit_normal_thrust(dx, dy, dz, ddx, ddy, ddz, p[6], p[10], p[11], p[12])
+        return _orbit_normal_thrust(dx, dy, dz, ddx, ddy, ddz, p[L_REF], p[GAINS],
+                                    p[GAINS + 1], p[GAINS + 2])
     return 0.0, 0.0, 0.0

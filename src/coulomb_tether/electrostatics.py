@@ -45,6 +45,7 @@ import numba
 import numpy as np
 
 from .constants import K_C
+from .screening import SCREENINGS, debye_factor, screening_factor
 
 __all__ = [
     "MESHES",
@@ -68,9 +69,6 @@ __all__ = [
 #: Mesh kinds: ``"midpoint"`` (the dissertation's uniform psi, theta grid) and
 #: ``"equal-area"`` (rings of equal area, centres uniform in sin(psi)).
 MESHES = ("midpoint", "equal-area")
-
-#: Screening laws: ``"dissertation"`` (Eq. 2.7-2.9) and ``"yukawa"``.
-SCREENINGS = ("dissertation", "yukawa")
 
 #: Axis ranges of the Fig. 2.6 panels: ``d / lambda_d`` and ``d / r`` (Sec. 2.3).
 PANELS = {
@@ -204,31 +202,6 @@ def sphere_mesh(radius, charge, mesh_deg=10.0, *, mesh="midpoint", normalize=Tru
 # --------------------------------------------------------------------------- point charges
 
 
-def debye_factor(s, debye_length=math.inf, screening="dissertation"):
-    """Debye screening factor multiplying Coulomb's ``1/s^2`` force law.
-
-    Parameters
-    ----------
-    s : float or numpy.ndarray, m
-        Distance between the charges.
-    debye_length : float or numpy.ndarray, m
-        Debye length ``lambda_d``; ``inf`` for vacuum.
-    screening : {"dissertation", "yukawa"}
-        ``exp(-s/lambda_d)`` (Eq. 2.7-2.9) or ``(1 + s/lambda_d) exp(-s/lambda_d)``.
-
-    Returns
-    -------
-    float or numpy.ndarray, dimensionless
-    """
-    _check_choice("screening", screening, SCREENINGS)
-    lam = np.asarray(debye_length, dtype=float)
-    if not np.all(lam > 0.0):
-        raise ValueError(f"debye_length = {debye_length!r}: must be positive (m)")
-    x = np.asarray(s, dtype=float) / lam  # exactly 0 in vacuum (lambda_d = inf)
-    out = np.exp(-x) if screening == "dissertation" else (1.0 + x) * np.exp(-x)
-    return out if out.ndim else float(out)
-
-
 def point_charge_force(q1, q2, d, debye_length=math.inf, screening="dissertation"):
     """Force between two point charges, on charge 2 along the line from 1 to 2.
 
@@ -276,14 +249,12 @@ def percent_error(point, discretized):
 # --------------------------------------------------------------------------- kernels
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _screen(s, inv_lam, mode):
+    """The screening factor at distance ``s`` for a :data:`_MODE` code (1 in vacuum)."""
     if mode == 0:
         return 1.0
-    x = s * inv_lam
-    if mode == 1:
-        return math.exp(-x)
-    return (1.0 + x) * math.exp(-x)
+    return screening_factor(s * inv_lam, mode == 2)
 
 
 @numba.njit(cache=True)
@@ -338,17 +309,12 @@ def _ring_sum(z1, a1, Q1, z2, a2, Q2, d, cos_m, w_m, inv_lam, mode):
                 for m in range(cos_m.size):
                     s2 = base - ab2 * cos_m[m]
                     acc += w_m[m] / (s2 * math.sqrt(s2))
-            elif mode == 1:
-                for m in range(cos_m.size):
-                    s2 = base - ab2 * cos_m[m]
-                    s = math.sqrt(s2)
-                    acc += w_m[m] * math.exp(-s * inv_lam) / (s2 * s)
             else:
+                yukawa = mode == 2
                 for m in range(cos_m.size):
                     s2 = base - ab2 * cos_m[m]
                     s = math.sqrt(s2)
-                    x = s * inv_lam
-                    acc += w_m[m] * (1.0 + x) * math.exp(-x) / (s2 * s)
+                    acc += w_m[m] * screening_factor(s * inv_lam, yukawa) / (s2 * s)
             total += Q1[i] * Q2[k] * dz * acc
     return total
 
@@ -484,10 +450,8 @@ def _numpy_pair_sum(p1, dq1, p2, dq2, inv_lam, mode):
     r = p2[None, :, :] - p1[:, None, :]
     s = np.sqrt(np.einsum("ijk,ijk->ij", r, r))
     c = np.outer(dq1, dq2) / s**3
-    if mode == 1:
-        c = c * np.exp(-s * inv_lam)
-    elif mode == 2:
-        c = c * (1.0 + s * inv_lam) * np.exp(-s * inv_lam)
+    if mode != 0:
+        c = c * debye_factor(s, 1.0 / inv_lam, "yukawa" if mode == 2 else "dissertation")
     return np.einsum("ij,ijk->k", c, r)
 
 

@@ -20,6 +20,7 @@ import xarray as xr
 from ._version import __version__
 from .dynamics import engine as _engine
 from .dynamics.equations import MODELS, to_inertial
+from .dynamics.layout import CONFIG
 from .dynamics.observe import ANGLE_CODES, NCHAN, block_size, integrate_observe_many, named
 from .dynamics.problem import build, initial_offsets
 from .errors import ScenarioError
@@ -95,7 +96,7 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
         raise ScenarioError("tail", "must be in (0, 1]", tail)
     arrays, n = _initial_arrays(scenario, initial)
     problem = build(scenario)
-    if int(problem.p[9]) not in ANGLE_CODES:
+    if int(problem.p[CONFIG]) not in ANGLE_CODES:
         raise ScenarioError("configuration", "ensembles do not yet observe this "
                             "configuration's angles in compiled code",
                             scenario.configuration)

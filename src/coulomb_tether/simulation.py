@@ -16,7 +16,8 @@ from .control import allocate_charges
 from .dynamics.observe import NCHAN, named, observe
 from .dynamics.linear import initial_state, propagate_linear
 from .dynamics.problem import build
-from .dynamics.equations import P_PERTURB1, P_PERTURB2
+from .configurations.base import reduced_mass
+from .dynamics.layout import PERTURB1, PERTURB2
 from .dynamics.propagate import propagate
 from .perturbations import augmented_linear_system, disturbance_input
 from .stability.polynomials import char_poly
@@ -65,7 +66,7 @@ def observe_linear(problem, x):
            config.angles[1]: col[config.angles[1]], "Q": Q, "q1": q1, "q2": q2,
            "cm_offset": np.zeros(len(dL))}
     m1, m2 = problem.masses
-    scale = m1 * m2 / (m1 + m2) * problem.omega**2                   # m/tau^2 -> N
+    scale = reduced_mass(m1, m2) * problem.omega**2                  # m/tau^2 -> N
     for name in config.thrusters:
         out[name] = u[:, lin.inputs.index(f"u_{name}")] * scale
     return out
@@ -86,7 +87,7 @@ def linear_run(problem, lin, x0):
         States at ``problem.tau`` (the disturbance states appended when present).
     """
     p = problem.p
-    a1, a2 = p[P_PERTURB1:P_PERTURB1 + 3], p[P_PERTURB2:P_PERTURB2 + 3]
+    a1, a2 = p[PERTURB1:PERTURB1 + 3], p[PERTURB2:PERTURB2 + 3]
     if not (np.any(a1) or np.any(a2)):
         return propagate_linear(lin.A, x0, problem.tau, rtol=problem.rtol, atol=problem.atol)
     E = disturbance_input(problem.config, problem.l0)

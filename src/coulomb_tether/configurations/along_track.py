@@ -39,7 +39,7 @@ description = "along-track tether, 3-1 angles (psi, phi), hybrid charge + thrust
 states = ("psi", "psi'", "dL", "dL'", "phi", "phi'")
 gain_names = ("C1", "C2", "K1", "K2")
 thrusters = ("F1", "F3")           #: body-axis thrust components used
-thrust_code = 1                    #: p[9] code of the compiled thrust law
+thrust_code = 1                    #: p[CONFIG] code (dynamics.layout) of the compiled thrust law
 
 
 # ---------------------------------------------------------------------------
@@ -246,7 +246,7 @@ def thrust_law(x, y, z, vx, vy, vz, l_ref, k1, k2):
 
 
 def thrust_params(g):
-    """Thruster gains in the order of the engine's ``p[10:13]``."""
+    """Thruster gains in the order of the engine's ``p[GAINS:GAINS + 3]`` (dynamics.layout)."""
     return (g["K1"], g["K2"], 0.0)
 
 

@@ -20,6 +20,7 @@ Conventions (SI, except where nondimensional is stated):
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .. import constants
 
@@ -45,8 +46,20 @@ def charge_unit(m1, m2, l_ref, omega, k_c=constants.K_C):
     return omega**2 * l_ref**3 * m1 * m2 / ((m1 + m2) * k_c)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
 def reduced_mass(m1, m2):
-    """``m1 m2 / (m1 + m2)``, kg."""
+    """The reduced mass of the pair, ``m1 m2 / (m1 + m2)``.
+
+    Compiled so that the observer and the Python layers share it.
+
+    Parameters
+    ----------
+    m1, m2 : float, kg
+
+    Returns
+    -------
+    float, kg
+    """
     return m1 * m2 / (m1 + m2)
 
 

@@ -39,7 +39,7 @@ description = "orbit-normal tether, 2-1 angles (theta, phi), hybrid charge + thr
 states = ("phi", "phi'", "theta", "theta'", "dL", "dL'")
 gain_names = ("C1", "C2", "K1", "K2", "K3")
 thrusters = ("F1", "F2")           #: body-axis thrust components used
-thrust_code = 2                    #: p[9] code of the compiled thrust law
+thrust_code = 2                    #: p[CONFIG] code (dynamics.layout) of the compiled thrust law
 
 
 # ---------------------------------------------------------------------------
@@ -235,7 +235,7 @@ def thrust_law(x, y, z, vx, vy, vz, l_ref, k1, k2, k3):
 
 
 def thrust_params(g):
-    """Thruster gains in the order of the engine's ``p[10:13]``."""
+    """Thruster gains in the order of the engine's ``p[GAINS:GAINS + 3]`` (dynamics.layout)."""
     return (g["K1"], g["K2"], g["K3"])
 
 

@@ -24,7 +24,7 @@ description = "orbit-radial (nadir) tether, 3-2-1 angles (psi, theta)"
 states = ("psi", "psi'", "dL", "dL'", "theta", "theta'")
 gain_names = ("C1", "C2")
 thrusters = ()                     #: thrust components used (none: charge only)
-thrust_code = 0                    #: p[9] code of the compiled thrust law (none)
+thrust_code = 0                    #: p[CONFIG] code of the compiled thrust law (none)
 
 
 # ---------------------------------------------------------------------------
@@ -193,7 +193,7 @@ def angles_from_vector(r):
 
 
 def thrust_params(g):
-    """Thruster gains in the order of the engine's ``p[10:13]``: none (charge only)."""
+    """Thruster gains in the order of ``p[GAINS:GAINS + 3]``: none (charge only)."""
     return (0.0, 0.0, 0.0)
 
 

@@ -28,7 +28,8 @@ Status codes returned by the kernels (:data:`STATUS`):
 import numpy as np
 from numba import njit, prange
 
-from .equations import LANES, NLEAN, lean, rhs, rhs_relative_lanes
+from .equations import LANES, lean, rhs, rhs_relative_lanes
+from .layout import NLEAN
 
 
 def _load_tableau():

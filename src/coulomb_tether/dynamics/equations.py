@@ -14,20 +14,9 @@ between them, Eq. 4.48):
   ``[r1, v1, r2, v2]``. At GEO adjacent doubles are 7.5e-9 m apart, which bounds its
   accuracy whatever the tolerance.
 
-The parameter vector ``p`` is built by :func:`coulomb_tether.dynamics.problem.build`:
-
-    p[0] Rn          chief radius / L0
-    p[1] w1, p[2] w2 m2/M, m1/M (Coulomb acceleration weights of craft 1, 2)
-    p[3] Q_ref       reference charge product / Q0
-    p[4] C1, p[5] C2 charge feedback gains (tilde)
-    p[6] L_ref       reference length / L0
-    p[7] inv_debye   L0 / lambda_d (0: vacuum)
-    p[8] yukawa      1.0 for the Yukawa gradient, 0.0 for Eq. 4.2's factor
-    p[9] thrust law  configuration code of the thruster feedback (0: none, charge only)
-    p[10:13]         thruster gains K1~, K2~, K3~
-    p[13:16]         perturbing acceleration of craft 1 (e.g. solar radiation pressure),
-                     fixed in inertial axes, units of Omega^2 L0
-    p[16:19]         the same for craft 2
+The parameter vector ``p`` is built by :func:`coulomb_tether.dynamics.problem.build`;
+its entries are named in :mod:`coulomb_tether.dynamics.layout` (every reader uses
+those names).
 
 Thrust enters as a relative acceleration a_T = F / mu_red (mu_red = m1 m2 / M): equal and
 opposite forces +F on craft 1 and -F on craft 2 give accelerations w1 a_T and -w2 a_T,
@@ -39,10 +28,10 @@ import math
 import numpy as np
 from numba import njit
 
-from ..control import charge_feedback, debye_factor, thrust_feedback
-
-NPARAM = 19
-P_THRUST, P_GAINS, P_PERTURB1, P_PERTURB2 = 9, 10, 13, 16
+from ..control import charge_feedback, thrust_feedback
+from ..screening import screening_factor
+from .layout import (C1, C2, CONFIG, INV_DEBYE, L_REF, NLEAN, PERTURB1, PERTURB2, Q_REF,
+                     RN, W1, W2, YUKAWA)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -64,8 +53,10 @@ def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
     """Coulomb acceleration factor ``Q f(L) / L^3`` for r = rho1 - rho2 (and r')."""
     L = math.sqrt(dx * dx + dy * dy + dz * dz)
     Ld = (dx * ddx + dy * ddy + dz * ddz) / L
-    Q = charge_feedback(L, Ld, p[6], 0.0, p[3], p[4], p[5])
-    return Q * debye_factor(L, p[7], p[8] != 0.0) / (L * L * L)
+    Q = charge_feedback(L, Ld, p[L_REF], 0.0, p[Q_REF], p[C1], p[C2])
+    if p[INV_DEBYE] != 0.0:
+        Q *= screening_factor(L * p[INV_DEBYE], p[YUKAWA] != 0.0)
+    return Q / (L * L * L)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -98,20 +89,20 @@ def rhs_relative(t, y, p, dy):
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
     ddx, ddy, ddz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
     s = coulomb_scale(dx, dyy, dz, ddx, ddy, ddz, p)
-    w1, w2 = p[1], -p[2]
-    if p[P_THRUST] == 0.0 and not _perturbed(p):
+    w1, w2 = p[W1], -p[W2]
+    if p[CONFIG] == 0.0 and not _perturbed(p):
         # charge control only: the lean path (the general one below costs 3-4x more
         # per call even when its thrust and perturbation terms are zero)
         # (w * (s * d) is what the general path computes when its extra terms are 0)
-        _relative_craft(y, 0, w1 * (s * dx), w1 * (s * dyy), w1 * (s * dz), p[0], dy)
-        _relative_craft(y, 6, w2 * (s * dx), w2 * (s * dyy), w2 * (s * dz), p[0], dy)
+        _relative_craft(y, 0, w1 * (s * dx), w1 * (s * dyy), w1 * (s * dz), p[RN], dy)
+        _relative_craft(y, 6, w2 * (s * dx), w2 * (s * dyy), w2 * (s * dz), p[RN], dy)
         return
     tx, ty, tz = thrust_feedback(dx, dyy, dz, ddx, ddy, ddz, p)
     e1x, e1y, e1z, e2x, e2y, e2z = _perturbations_hill(t, p)
     _relative_craft(y, 0, w1 * (s * dx + tx) + e1x, w1 * (s * dyy + ty) + e1y,
-                    w1 * (s * dz + tz) + e1z, p[0], dy)
+                    w1 * (s * dz + tz) + e1z, p[RN], dy)
     _relative_craft(y, 6, w2 * (s * dx + tx) + e2x, w2 * (s * dyy + ty) + e2y,
-                    w2 * (s * dz + tz) + e2z, p[0], dy)
+                    w2 * (s * dz + tz) + e2z, p[RN], dy)
 
 
 #: lanes of the ensemble engine: runs stepped side by side. Entry i of lane l of a
@@ -119,14 +110,12 @@ def rhs_relative(t, y, p, dy):
 #: LLVM sees the rows of one array as disjoint and vectorises the loop over lanes of
 #: :func:`rhs_relative_lanes` (AVX2: 4 doubles per instruction).
 LANES = 16
-#: parameters the lean lane right-hand side reads (p[0:7], lane-major copy)
-NLEAN = 7
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def lean(p):
     """True when ``p`` is charge control only, in vacuum: :func:`rhs_relative_lanes` applies."""
-    return p[P_THRUST] == 0.0 and p[7] == 0.0 and not _perturbed(p)
+    return p[CONFIG] == 0.0 and p[INV_DEBYE] == 0.0 and not _perturbed(p)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -134,7 +123,7 @@ def rhs_relative_lanes(Y, PL, DY, off, S, lo, hi):
     """The lean path of :func:`rhs_relative` for lanes ``lo..hi-1`` of a batch of S lanes.
 
     ``Y`` and ``DY[off:]`` hold entry i of lane l at ``i * S + l``; ``PL`` holds
-    p[0:NLEAN] the same way. The loop over lanes has no branches or calls, so with
+    ``p[:NLEAN]`` (:mod:`~coulomb_tether.dynamics.layout`) the same way. The loop over lanes has no branches or calls, so with
     ``S = LANES`` it compiles to vector instructions; every lane gets the bits
     :func:`rhs_relative` gives for it alone (same expressions, same order, IEEE
     operations only).
@@ -145,13 +134,13 @@ def rhs_relative_lanes(Y, PL, DY, off, S, lo, hi):
         ddz = Y[5 * S + l] - Y[11 * S + l]
         L = math.sqrt(dx * dx + dyy * dyy + dz * dz)
         Ld = (dx * ddx + dyy * ddy + dz * ddz) / L
-        Q = charge_feedback(L, Ld, PL[6 * S + l], 0.0, PL[3 * S + l], PL[4 * S + l],
-                            PL[5 * S + l])
+        Q = charge_feedback(L, Ld, PL[L_REF * S + l], 0.0, PL[Q_REF * S + l],
+                            PL[C1 * S + l], PL[C2 * S + l])
         s = Q / (L * L * L)
-        Rn = PL[l]
+        Rn = PL[RN * S + l]
         # scalars in, scalars out: a helper taking the arrays would add reference
         # counting that numba cannot prune inside the engine
-        w = PL[S + l]
+        w = PL[W1 * S + l]
         d0, d1, d2, d3, d4, d5 = craft_derivatives(
             Y[l], Y[S + l], Y[2 * S + l], Y[3 * S + l], Y[4 * S + l], Y[5 * S + l],
             w * (s * dx), w * (s * dyy), w * (s * dz), Rn)
@@ -161,7 +150,7 @@ def rhs_relative_lanes(Y, PL, DY, off, S, lo, hi):
         DY[off + 3 * S + l] = d3
         DY[off + 4 * S + l] = d4
         DY[off + 5 * S + l] = d5
-        w = -PL[2 * S + l]
+        w = -PL[W2 * S + l]
         d0, d1, d2, d3, d4, d5 = craft_derivatives(
             Y[6 * S + l], Y[7 * S + l], Y[8 * S + l], Y[9 * S + l], Y[10 * S + l],
             Y[11 * S + l], w * (s * dx), w * (s * dyy), w * (s * dz), Rn)
@@ -176,7 +165,7 @@ def rhs_relative_lanes(Y, PL, DY, off, S, lo, hi):
 @njit(cache=True, inline="always", error_model="numpy")
 def _perturbed(p):
     """True when any perturbing acceleration is set."""
-    for k in range(P_PERTURB1, P_PERTURB2 + 3):
+    for k in range(PERTURB1, PERTURB2 + 3):
         if p[k] != 0.0:
             return True
     return False
@@ -191,7 +180,7 @@ def _perturbations_hill(t, p):
     read one by one: a slice would create an array view, whose reference counting
     costs as much as the rest of the right-hand side.
     """
-    k = P_PERTURB1
+    k = PERTURB1
     a0, a1, a2, a3, a4, a5 = p[k], p[k + 1], p[k + 2], p[k + 3], p[k + 4], p[k + 5]
     if a0 == 0.0 and a1 == 0.0 and a2 == 0.0 and a3 == 0.0 and a4 == 0.0 and a5 == 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
@@ -218,10 +207,10 @@ def rhs_inertial(t, y, p, dy):
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
     ddx, ddy, ddz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
     s = coulomb_scale(dx, dyy, dz, ddx, ddy, ddz, p)
-    w1, w2 = p[1], -p[2]
-    mu = p[0] ** 3
-    k1, k2 = P_PERTURB1, P_PERTURB2
-    if p[P_THRUST] != 0.0:
+    w1, w2 = p[W1], -p[W2]
+    mu = p[RN] ** 3
+    k1, k2 = PERTURB1, PERTURB2
+    if p[CONFIG] != 0.0:
         # thrust laws act in the Hill frame of the chief: rotate in and out
         c, sn = math.cos(t), math.sin(t)
         hx, hy = c * dx + sn * dyy, -sn * dx + c * dyy

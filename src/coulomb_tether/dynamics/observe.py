@@ -12,7 +12,7 @@ configuration's two angles (rad), the commanded charge product Q (C^2), the char
 q1, q2 (C), the distance of the centre of mass from the chief (m) and craft 1's thrust
 along its body axes F1, F2, F3 (N; craft 2 thrusts the opposite). The angles come
 from the configuration's exact kinematics (:func:`angles` dispatches on the
-configuration code p[9]); the charge follows the simulation's feedback law from the
+configuration code ``p[CONFIG]``); the charge follows the simulation's feedback law from the
 exact separation and separation rate.
 """
 
@@ -21,9 +21,11 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..control import thrust_feedback
+from ..configurations.base import reduced_mass
+from ..control import charge_feedback, thrust_feedback
 from .engine import integrate_batch
 from .equations import LANES
+from .layout import C1, C2, CONFIG, L_REF, Q_REF, RN
 
 CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset", "F1", "F2", "F3")
 NCHAN = len(CHANNELS)
@@ -65,7 +67,7 @@ def body_axes(code, a1, a2):
     return (c2 * c1, c2 * s1, -s2, -s1, c1, 0.0, s2 * c1, s2 * s1, c2)
 
 
-#: configuration codes :func:`angles` knows (p[9]: radial 0, along-track 1,
+#: configuration codes :func:`angles` knows (``p[CONFIG]``: radial 0, along-track 1,
 #: orbit-normal 2, as the thrust laws of :func:`coulomb_tether.control.thrust_feedback`)
 ANGLE_CODES = (0, 1, 2)
 
@@ -73,7 +75,7 @@ ANGLE_CODES = (0, 1, 2)
 @njit(cache=True, error_model="numpy")
 def observe_sample(y, p, m1, m2, l0, q0, omega, out):
     """Observe one relative-form state ``y`` (12,) into the channels ``out`` (SI)."""
-    Rn = p[0]
+    Rn = p[RN]
     M = m1 + m2
     rx, ry, rz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
     vx, vy, vz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
@@ -97,8 +99,9 @@ def observe_sample(y, p, m1, m2, l0, q0, omega, out):
     zr = rx * ohx + ry * ohy + rz * ohz
     L = math.sqrt(xr * xr + yr * yr + zr * zr)
     L_rate = (rx * vx + ry * vy + rz * vz) / math.sqrt(rx * rx + ry * ry + rz * rz)
-    a1, a2 = angles(p[9], xr, yr, zr)
-    Q = (p[3] - p[4] * (L - 1.0) - p[5] * L_rate) * q0
+    a1, a2 = angles(p[CONFIG], xr, yr, zr)
+    # the law the right-hand side applies, from the same exact L and L'
+    Q = charge_feedback(L, L_rate, p[L_REF], 0.0, p[Q_REF], p[C1], p[C2]) * q0
     q1 = math.sqrt(abs(Q))
     out[0] = L * l0
     out[1] = (L - 1.0) * l0
@@ -110,11 +113,11 @@ def observe_sample(y, p, m1, m2, l0, q0, omega, out):
     out[7] = math.sqrt(cx * cx + cy * cy + cz * cz) * l0
     # thrust of craft 1 along its exact body axes (N), as the simulation applies it:
     # the law acts on the chief-frame relative state, mu_red a_T is projected on b_i
-    if p[9] != 0.0:
+    if p[CONFIG] != 0.0:
         ax, ay, az = thrust_feedback(rx, ry, rz, vx, vy, vz, p)
-        t1, t2 = angles(p[9], rx, ry, rz)
-        b = body_axes(p[9], t1, t2)
-        scale = m1 * m2 / M * omega * omega * l0
+        t1, t2 = angles(p[CONFIG], rx, ry, rz)
+        b = body_axes(p[CONFIG], t1, t2)
+        scale = reduced_mass(m1, m2) * omega * omega * l0
         out[8] = (b[0] * ax + b[1] * ay + b[2] * az) * scale
         out[9] = (b[3] * ax + b[4] * ay + b[5] * az) * scale
         out[10] = (b[6] * ax + b[7] * ay + b[8] * az) * scale
@@ -191,7 +194,7 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
                         obs[k, c, j] = np.nan
                     continue
                 if inertial:
-                    inertial_to_relative_sample(t_eval[j], buf[k - lo, j], P[k, 0], rel)
+                    inertial_to_relative_sample(t_eval[j], buf[k - lo, j], P[k, RN], rel)
                     observe_sample(rel, P[k], scales[0], scales[1], scales[2], scales[3],
                                    scales[4], row)
                 else:

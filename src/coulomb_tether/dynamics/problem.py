@@ -13,7 +13,8 @@ import numpy as np
 from .. import constants
 from ..configurations import get_configuration
 from ..configurations.base import cartesian_from_spherical, charge_unit
-from .equations import NPARAM, P_GAINS, P_PERTURB1, P_PERTURB2, P_THRUST
+from ..screening import screening_factor as _law
+from . import layout as P
 
 
 @dataclass(frozen=True)
@@ -66,7 +67,7 @@ class Problem:
     @property
     def rn(self):
         """Chief orbit radius in units of L0."""
-        return float(self.p[0])
+        return float(self.p[P.RN])
 
     @property
     def time(self):
@@ -85,8 +86,7 @@ def screening_factor(scenario):
     ld = scenario.plasma.debye_length
     if math.isinf(ld):
         return 1.0
-    x = scenario.reference.L0 / ld
-    return math.exp(-x) * ((1.0 + x) if scenario.plasma.screening == "yukawa" else 1.0)
+    return _law(scenario.reference.L0 / ld, scenario.plasma.screening == "yukawa")
 
 
 def reference_charge(scenario):
@@ -133,25 +133,25 @@ def build(scenario):
     g = config.gains(scenario.to_dict()["control"])
     M = m1 + m2
     debye = scenario.plasma.debye_length
-    p = np.zeros(NPARAM)
-    p[0] = constants.chief_radius(omega, mu) / l0
-    p[1], p[2] = m2 / M, m1 / M
-    p[3] = qref / q0
+    p = np.zeros(P.NPARAM)
+    p[P.RN] = constants.chief_radius(omega, mu) / l0
+    p[P.W1], p[P.W2] = m2 / M, m1 / M
+    p[P.Q_REF] = qref / q0
     f = screening_factor(scenario)
-    p[4], p[5] = g["C1"] / f, g["C2"] / f       # feedback compensated like Q_ref
-    p[6] = 1.0
-    p[7] = 0.0 if math.isinf(debye) else l0 / debye
-    p[8] = 1.0 if scenario.plasma.screening == "yukawa" else 0.0
-    p[P_THRUST] = float(config.thrust_code)
-    p[P_GAINS:P_GAINS + 3] = config.thrust_params(g)
+    p[P.C1], p[P.C2] = g["C1"] / f, g["C2"] / f       # feedback compensated like Q_ref
+    p[P.L_REF] = 1.0
+    p[P.INV_DEBYE] = 0.0 if math.isinf(debye) else l0 / debye
+    p[P.YUKAWA] = 1.0 if scenario.plasma.screening == "yukawa" else 0.0
+    p[P.CONFIG] = float(config.thrust_code)
+    p[P.GAINS:P.GAINS + 3] = config.thrust_params(g)
     srp = scenario.to_dict().get("srp", {})
     if srp.get("enabled", False):
         from ..perturbations import srp_accelerations
 
         a1, a2 = srp_accelerations(srp, (m1, m2))
-        scale = omega**2 * l0               # p[13:19] in units of Omega^2 L0
-        p[P_PERTURB1:P_PERTURB1 + 3] = a1 / scale
-        p[P_PERTURB2:P_PERTURB2 + 3] = a2 / scale
+        scale = omega**2 * l0               # perturbations in units of Omega^2 L0
+        p[P.PERTURB1:P.PERTURB1 + 3] = a1 / scale
+        p[P.PERTURB2:P.PERTURB2 + 3] = a2 / scale
     y0 = initial_offsets(config, scenario.to_dict()["initial"], l0, omega, m1, m2)
     sim = scenario.simulation
     tau = np.linspace(0.0, sim.duration * omega, sim.samples)

@@ -13,7 +13,7 @@ configurations of chapter 4); it raises for anything else rather than guess.
 
 import numpy as np
 
-from .equations import P_PERTURB1, P_PERTURB2, P_THRUST
+from .layout import CONFIG, PERTURB1, PERTURB2, YUKAWA
 
 LD = np.longdouble
 #: step-number sequence of the extrapolation (order 2 * len = 12 in the macro step)
@@ -22,7 +22,8 @@ SEQUENCE = (2, 4, 6, 8, 10, 12)
 
 def _rhs(y, p):
     """Encke right-hand side in the rotating Hill frame, longdouble (see equations.py)."""
-    Rn, w1, w2, qref, c1, c2, lref, inv_debye, yukawa = p[:9]
+    # unpacked by position on purpose: the oracle reads the layout, not the engine
+    Rn, w1, w2, qref, c1, c2, lref, inv_debye, yukawa = p[:YUKAWA + 1]
     r = y[0:3] - y[6:9]
     rd = y[3:6] - y[9:12]
     L = np.sqrt(np.sum(r * r))
@@ -91,7 +92,7 @@ def propagate_reference(problem, *, substeps=1, progress=None):
         Largest per-step extrapolation error estimate (nondimensional state units).
     """
     p = np.asarray(problem.p, dtype=float)
-    if p[P_THRUST] != 0 or np.any(p[P_PERTURB1:P_PERTURB2 + 3] != 0):
+    if p[CONFIG] != 0 or np.any(p[PERTURB1:PERTURB2 + 3] != 0):
         raise ValueError("the reference propagator covers charge control only "
                          "(no thrusters, no perturbations)")
     tau = np.asarray(problem.tau, dtype=LD)

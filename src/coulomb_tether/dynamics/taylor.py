@@ -8,7 +8,7 @@ charge-controlled formations (no thrusters or perturbations). When heyoka is mis
 
 import numpy as np
 
-from .equations import P_PERTURB1, P_PERTURB2, P_THRUST
+from .layout import CONFIG, INV_DEBYE, L_REF, PERTURB1, PERTURB2
 
 
 def available():
@@ -23,7 +23,7 @@ def available():
 def supports(problem):
     """True when the problem has no thrusters and no perturbations."""
     p = problem.p
-    return p[P_THRUST] == 0 and not np.any(p[P_PERTURB1:P_PERTURB2 + 3] != 0) and p[7] == 0
+    return p[CONFIG] == 0 and not np.any(p[PERTURB1:PERTURB2 + 3] != 0) and p[INV_DEBYE] == 0
 
 
 def system(problem):
@@ -31,7 +31,7 @@ def system(problem):
     import heyoka as hy
 
     p = problem.p
-    Rn, w1, w2, qref, C1, C2, lref = (float(v) for v in p[:7])
+    Rn, w1, w2, qref, C1, C2, lref = (float(v) for v in p[:L_REF + 1])
     st = hy.make_vars(*[f"y{i}" for i in range(12)])
     x1, v1, x2, v2 = st[0:3], st[3:6], st[6:9], st[9:12]
     r = [a - b for a, b in zip(x1, x2)]
