@@ -89,12 +89,13 @@ def linear_run(problem, lin, x0):
     p = problem.p
     a1, a2 = p[PERTURB1:PERTURB1 + 3], p[PERTURB2:PERTURB2 + 3]
     if not (np.any(a1) or np.any(a2)):
-        return propagate_linear(lin.A, x0, problem.tau, rtol=problem.rtol, atol=problem.atol)
+        return propagate_linear(lin.A, x0, problem.tau, rtol=problem.rtol, atol=problem.atol,
+                                omega=problem.omega)
     E = disturbance_input(problem.config, problem.l0)
     da = (a1 - a2) * problem.l0                       # Omega^2 L0 -> m per tau^2
     F = augmented_linear_system(lin.A, E, da)
     return propagate_linear(F, np.concatenate([x0, [1.0, 0.0, 1.0]]), problem.tau,
-                            rtol=problem.rtol, atol=problem.atol)
+                            rtol=problem.rtol, atol=problem.atol, omega=problem.omega)
 
 
 _ATTRS = {

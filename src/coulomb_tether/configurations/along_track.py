@@ -33,8 +33,6 @@ from .base import build_linear_model, initial_fields_for
 
 name = "along-track"
 angles = ("psi", "phi")            #: kinematic angles (a1, a2) of q = (L, a1, a2)
-tether_axis = 1                    #: index of the Hill axis the tether lies on
-description = "along-track tether, 3-1 angles (psi, phi), hybrid charge + thrust"
 #: linear-model states: the coupled (psi, dL) pair first, then the decoupled phi
 states = ("psi", "psi'", "dL", "dL'", "phi", "phi'")
 gain_names = ("C1", "C2", "K1", "K2")
@@ -246,7 +244,7 @@ def thrust_law(x, y, z, vx, vy, vz, l_ref, k1, k2):
 
 
 def thrust_params(g):
-    """Thruster gains in the order of the engine's ``p[GAINS:GAINS + 3]`` (dynamics.layout)."""
+    """Thruster gains in the order of ``p[GAINS:GAINS + 3]`` (dynamics.layout)."""
     return (g["K1"], g["K2"], 0.0)
 
 

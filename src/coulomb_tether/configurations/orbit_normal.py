@@ -33,8 +33,6 @@ from .base import build_linear_model, charge_unit, initial_fields_for
 
 name = "orbit-normal"
 angles = ("theta", "phi")          #: kinematic angles (a1, a2) of q = (L, a1, a2)
-tether_axis = 2                    #: index of the Hill axis the tether lies on
-description = "orbit-normal tether, 2-1 angles (theta, phi), hybrid charge + thrust"
 #: linear-model states: the coupled (phi, theta) pair first, then the decoupled dL
 states = ("phi", "phi'", "theta", "theta'", "dL", "dL'")
 gain_names = ("C1", "C2", "K1", "K2", "K3")
@@ -235,7 +233,7 @@ def thrust_law(x, y, z, vx, vy, vz, l_ref, k1, k2, k3):
 
 
 def thrust_params(g):
-    """Thruster gains in the order of the engine's ``p[GAINS:GAINS + 3]`` (dynamics.layout)."""
+    """Thruster gains in the order of ``p[GAINS:GAINS + 3]`` (dynamics.layout)."""
     return (g["K1"], g["K2"], g["K3"])
 
 

@@ -19,8 +19,6 @@ from .base import build_linear_model, charge_unit, initial_fields_for
 
 name = "radial"
 angles = ("psi", "theta")          #: (coupled, decoupled) angle names
-tether_axis = 0                    #: index of the Hill axis the tether lies on
-description = "orbit-radial (nadir) tether, 3-2-1 angles (psi, theta)"
 states = ("psi", "psi'", "dL", "dL'", "theta", "theta'")
 gain_names = ("C1", "C2")
 thrusters = ()                     #: thrust components used (none: charge only)

@@ -25,7 +25,7 @@ def initial_state(problem, initial):
                      for s in problem.config.states])
 
 
-def propagate_linear(A, x0, tau, *, method="engine", rtol=1e-12, atol=1e-14):
+def propagate_linear(A, x0, tau, *, method="engine", rtol=1e-12, atol=1e-14, omega=1.0):
     """Solve ``x' = A x`` from ``x(tau[0]) = x0``, sampled at ``tau``.
 
     Parameters
@@ -41,6 +41,8 @@ def propagate_linear(A, x0, tau, *, method="engine", rtol=1e-12, atol=1e-14):
         (uniform ``tau`` only), exact to rounding, used as the independent check.
     rtol, atol : float
         Engine tolerances.
+    omega : float, rad/s
+        The unit of ``tau`` (tau = omega t): a failure reports its time in seconds.
 
     Returns
     -------
@@ -69,6 +71,5 @@ def propagate_linear(A, x0, tau, *, method="engine", rtol=1e-12, atol=1e-14):
     if status != 0:
         from ..errors import IntegrationError
 
-        raise IntegrationError(t_stop, f"linear model: {_engine.STATUS[int(status)]} "
-                               "(time in units of 1/Omega)")
+        raise IntegrationError(t_stop / omega, f"linear model: {_engine.STATUS[int(status)]}")
     return out

@@ -1,0 +1,19 @@
+"""The linear-model propagation: failures report their time in seconds."""
+
+import numpy as np
+import pytest
+
+from coulomb_tether.dynamics.linear import propagate_linear
+from coulomb_tether.errors import IntegrationError
+
+
+def test_linear_failure_time_is_in_seconds():
+    # x' = 800 x overflows double precision at tau = ln(DBL_MAX) / 800 = 0.887;
+    # with tau = omega t and omega = 0.5 rad/s that is t = 1.77 s
+    omega = 0.5
+    tau = np.linspace(0.0, 2.0, 11)
+    with pytest.raises(IntegrationError) as info:
+        propagate_linear(np.array([[800.0]]), np.array([1.0]), tau, omega=omega)
+    tau_fail = np.log(np.finfo(float).max) / 800.0
+    assert info.value.time == pytest.approx(tau_fail / omega, rel=0.02)
+    assert f"t = {info.value.time:.6g} s" in str(info.value)

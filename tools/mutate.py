@@ -1,0 +1,261 @@
+#!/usr/bin/env python3
+"""Mutation check: every single-term change to a physics line must turn a test red.
+
+Each mutant replaces one exact snippet of one source file (the snippet must occur
+exactly once) in a fresh copy of the repository, then runs the test files named for
+it there. A mutant is *caught* when those tests fail, *survived* when they pass (a
+channel nobody checks), *stale* when its snippet is no longer in the source (the
+mutant list needs updating: counted as a failure of the check). The unmutated copy
+must pass the same tests first, or nothing is concluded.
+
+numba recompiles per mutant (the numba cache lives inside each copy), so a run takes
+about 1-2 minutes per mutant per core; ``--jobs 2`` on two cores.
+
+Usage::
+
+    python tools/mutate.py                 # all mutants, 2 jobs
+    python tools/mutate.py --list          # print the mutants
+    python tools/mutate.py -k observe      # only mutants whose id contains 'observe'
+    python tools/mutate.py --jobs 1 --python .venv/bin/python
+
+Exit code 0 when every mutant is caught, 1 otherwise.
+"""
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PKG = "src/coulomb_tether/"
+
+
+@dataclass(frozen=True)
+class Mutant:
+    """One single-term change: ``find`` (exactly once in ``path``) becomes ``replace``."""
+
+    id: str
+    path: str
+    find: str
+    replace: str
+    tests: tuple
+
+
+# Test files by what they check.
+CHANNELS = ("tests/test_channels.py",)
+ENGINE = ("tests/test_engine.py", "tests/test_channels.py")
+RADIAL = ("tests/test_configurations_radial.py", "tests/test_simulation_radial.py")
+ALONG = ("tests/test_configurations_along_track.py",)
+NORMAL = ("tests/test_configurations_orbit_normal.py",)
+SRP = ("tests/test_srp.py",)
+ES = ("tests/test_electrostatics.py",)
+FS = ("tests/test_freespace.py",)
+
+EQ = PKG + "dynamics/equations.py"
+OBS = PKG + "dynamics/observe.py"
+
+MUTANTS = [
+    # --- equations of motion (Encke relative form) -------------------------------
+    Mutant("eom-gravity-bracket", EQ, "c = q * (s * s + s + 1.0) / ((s + 1.0) * s * s * s)",
+           "c = q * (s * s + s + 1.0) / ((s + 1.0) * s * s)", ENGINE),
+    Mutant("eom-gravity-x", EQ, "return -x + c * (Rn + x), -y + c * y, -z + c * z",
+           "return -x + c * (Rn - x), -y + c * y, -z + c * z", ENGINE),
+    Mutant("eom-coriolis-x", EQ, "2.0 * vy + x + gx + ax", "2.0 * vy - x + gx + ax", ENGINE),
+    Mutant("eom-coriolis-y", EQ, "-2.0 * vx + y + gy + ay", "-1.0 * vx + y + gy + ay", ENGINE),
+    Mutant("eom-out-of-plane", EQ, "gz + az\n", "gz - az\n", CHANNELS + NORMAL),
+    Mutant("eom-coulomb-power", EQ, "    return Q / (L * L * L)", "    return Q / (L * L)",
+           ENGINE),
+    Mutant("eom-craft2-weight", EQ, "    w1, w2 = p[W1], -p[W2]\n    if p[CONFIG] == 0.0",
+           "    w1, w2 = p[W1], p[W2]\n    if p[CONFIG] == 0.0", ENGINE),
+    Mutant("eom-lane-weight", EQ, "        w = -PL[W2 * S + l]", "        w = -PL[W1 * S + l]",
+           ("tests/test_lanes.py",)),
+    Mutant("eom-debye", EQ, "Q *= screening_factor(L * p[INV_DEBYE], p[YUKAWA] != 0.0)",
+           "Q *= screening_factor(L * p[INV_DEBYE], p[YUKAWA] == 0.0)",
+           ("tests/test_simulation_radial.py", "tests/test_channels.py")),
+    Mutant("eom-srp-rotation", EQ, "return (c * a0 + sn * a1, -sn * a0 + c * a1, a2,",
+           "return (c * a0 - sn * a1, -sn * a0 + c * a1, a2,", SRP + CHANNELS),
+    # --- equations of motion (Cowell inertial form) ------------------------------
+    Mutant("eom-inertial-gravity", EQ, "    a = -mu / (r * r * r)", "    a = -mu / (r * r)",
+           ENGINE),
+    Mutant("eom-inertial-hill-rate", EQ, "hvx = c * ddx + sn * ddy + hy",
+           "hvx = c * ddx + sn * ddy - hy", CHANNELS),
+    # --- control laws ------------------------------------------------------------
+    Mutant("control-charge-stiffness", PKG + "control.py",
+           "return q_ref - C1 * (L - L_ref) - C2 * (L_rate - L_ref_rate)",
+           "return q_ref - C1 * (L + L_ref) - C2 * (L_rate - L_ref_rate)", RADIAL),
+    Mutant("control-charge-damping", PKG + "control.py",
+           "return q_ref - C1 * (L - L_ref) - C2 * (L_rate - L_ref_rate)",
+           "return q_ref - C1 * (L - L_ref) + C2 * (L_rate - L_ref_rate)", RADIAL),
+    Mutant("control-thrust-gain-order", PKG + "control.py",
+           "p[L_REF], p[GAINS],\n                                   p[GAINS + 1])",
+           "p[L_REF], p[GAINS + 1],\n                                   p[GAINS])", ALONG),
+    Mutant("control-along-track-f1", PKG + "configurations/along_track.py",
+           "    f1 = l_ref * k1 * psi", "    f1 = l_ref * k1 * psi * 0.5", ALONG + CHANNELS),
+    Mutant("control-along-track-b3", PKG + "configurations/along_track.py",
+           "b3x, b3y, b3z = -x * z / (rho * L), -y * z / (rho * L), rho / L",
+           "b3x, b3y, b3z = x * z / (rho * L), -y * z / (rho * L), rho / L",
+           ALONG + CHANNELS),
+    Mutant("control-orbit-normal-f2", PKG + "configurations/orbit_normal.py",
+           "    f2 = l_ref * (k1 * phi + k3 * phi_rate)", "    f2 = l_ref * (k1 * phi - k3 * phi_rate)",
+           NORMAL + CHANNELS),
+    Mutant("control-orbit-normal-phi-rate", PKG + "configurations/orbit_normal.py",
+           "phi_rate = (y * (x * vx + z * vz) - rho2 * vy) / (rho * L2)",
+           "phi_rate = (y * (x * vx + z * vz) - rho2 * vy) / (rho * L)", NORMAL + CHANNELS),
+    # --- the observer ------------------------------------------------------------
+    Mutant("observe-charge-rate", OBS, "charge_feedback(L, L_rate, p[L_REF], 0.0,",
+           "charge_feedback(L, 0.0, p[L_REF], 0.0,", CHANNELS),
+    Mutant("observe-cm-weights", OBS, "cx = (m1 * y[0] + m2 * y[6]) / M",
+           "cx = (m2 * y[0] + m1 * y[6]) / M", CHANNELS),
+    Mutant("observe-cm-rotation", OBS, "ux, uy, uz = cvx - py, cvy + px, cvz",
+           "ux, uy, uz = cvx + py, cvy + px, cvz", CHANNELS),
+    Mutant("observe-q2-sign", OBS, "out[6] = q1 if Q > 0 else (-q1 if Q < 0 else 0.0)",
+           "out[6] = -q1 if Q > 0 else (-q1 if Q < 0 else 0.0)", CHANNELS),
+    Mutant("observe-thrust-f2", OBS, "out[9] = (b[3] * ax + b[4] * ay + b[5] * az) * scale",
+           "out[9] = (b[3] * ax - b[4] * ay + b[5] * az) * scale", CHANNELS),
+    Mutant("observe-thrust-f3", OBS, "out[10] = (b[6] * ax + b[7] * ay + b[8] * az) * scale",
+           "out[10] = (b[6] * ax + b[7] * ay - b[8] * az) * scale", CHANNELS),
+    Mutant("observe-radial-theta", OBS, "return math.atan2(y, x), math.atan2(-z, math.hypot(x, y))",
+           "return math.atan2(y, x), math.atan2(z, math.hypot(x, y))", CHANNELS),
+    Mutant("observe-along-track-axes", OBS,
+           "return (c1, s1, 0.0, -s1 * c2, c1 * c2, s2, s1 * s2, -c1 * s2, c2)",
+           "return (c1, s1, 0.0, -s1 * c2, c1 * c2, s2, s1 * s2, c1 * s2, c2)", CHANNELS),
+    # --- problem set-up ----------------------------------------------------------
+    Mutant("setup-initial-split", PKG + "dynamics/problem.py",
+           "y0[6:9], y0[9:12] = -m1 / M * r, -m1 / M * rdot",
+           "y0[6:9], y0[9:12] = -m2 / M * r, -m1 / M * rdot", CHANNELS),
+    Mutant("setup-debye-compensation", PKG + "dynamics/problem.py",
+           "    return q / screening_factor(scenario)", "    return q",
+           ("tests/test_simulation_radial.py", "tests/test_channels.py")),
+    # --- SRP ---------------------------------------------------------------------
+    Mutant("srp-magnitude", PKG + "perturbations.py",
+           "magnitude = cr * area * flux / (mass * light_speed * distance**2)",
+           "magnitude = cr * area * flux / (mass * light_speed * distance)", SRP),
+    Mutant("srp-direction", PKG + "perturbations.py",
+           "return np.array([ce * math.cos(azimuth), ce * math.sin(azimuth), math.sin(elevation)])",
+           "return np.array([ce * math.cos(azimuth), ce * math.sin(azimuth), math.cos(elevation)])",
+           SRP),
+    # --- screening and electrostatics -------------------------------------------
+    Mutant("screening-yukawa", PKG + "screening.py", "        f *= 1.0 + x", "        f *= 1.0 - x",
+           ES),
+    Mutant("es-ring-power", PKG + "electrostatics.py",
+           "acc += w_m[m] * screening_factor(s * inv_lam, yukawa) / (s2 * s)",
+           "acc += w_m[m] * screening_factor(s * inv_lam, yukawa) / (s2 * s2)", ES),
+    Mutant("es-mesh-weight", PKG + "electrostatics.py", "        weight = np.cos(psi)",
+           "        weight = np.sin(psi)", ES),
+    # --- reference charges and linear models ------------------------------------
+    Mutant("qref-radial", PKG + "configurations/radial.py",
+           "    return -3.0 * charge_unit(m1, m2, l_ref, omega, k_c)",
+           "    return -2.0 * charge_unit(m1, m2, l_ref, omega, k_c)", RADIAL),
+    Mutant("linear-radial-coupling", PKG + "configurations/radial.py",
+           "          [-3, 0, 0, -2 / l_ref, 0, 0],", "          [-3, 0, 0, 2 / l_ref, 0, 0],",
+           RADIAL),
+]
+
+
+def _copy_repo(dest):
+    for name in ("src", "tests", "pyproject.toml"):
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns(
+                "__pycache__", "*.egg-info", ".numba_cache"))
+        else:
+            shutil.copy2(src, dest / name)
+
+
+def _run_tests(copy, tests, python, timeout):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(copy / "src")
+    env["NUMBA_CACHE_DIR"] = str(copy / ".numba")     # every copy compiles its own
+    env["MPLBACKEND"] = "Agg"
+    present = [t for t in tests if (copy / t).exists()]
+    if not present:
+        return None, "none of its test files exist: " + ", ".join(tests)
+    cmd = [python, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *present]
+    try:
+        r = subprocess.run(cmd, cwd=copy, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return False, f"timed out after {timeout} s (counted as caught: the run did not pass)"
+    last = (r.stdout.strip().splitlines() or [""])[-1]
+    return r.returncode == 0, last
+
+
+def run_mutant(m, python, timeout):
+    """``(verdict, detail, seconds)`` for mutant ``m``."""
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix=f"mutant-{m.id}-") as tmp:
+        copy = Path(tmp)
+        _copy_repo(copy)
+        target = copy / m.path
+        text = target.read_text(encoding="utf-8") if target.exists() else ""
+        count = text.count(m.find)
+        if count != 1:
+            return "stale", f"snippet found {count} times in {m.path}", 0.0
+        target.write_text(text.replace(m.find, m.replace), encoding="utf-8")
+        passed, detail = _run_tests(copy, m.tests, python, timeout)
+    seconds = time.perf_counter() - t0
+    if passed is None:
+        return "stale", detail, seconds
+    return ("survived" if passed else "caught"), detail, seconds
+
+
+def baseline(tests, python, timeout):
+    """The unmutated copy must pass every test file the mutants use."""
+    with tempfile.TemporaryDirectory(prefix="mutant-baseline-") as tmp:
+        copy = Path(tmp)
+        _copy_repo(copy)
+        return _run_tests(copy, tests, python, timeout)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--jobs", type=int, default=2, help="mutants run at once (default 2)")
+    ap.add_argument("--python", default=sys.executable, help="interpreter with the test deps")
+    ap.add_argument("-k", dest="select", help="only mutants whose id contains this text")
+    ap.add_argument("--list", action="store_true", help="list the mutants and exit")
+    ap.add_argument("--timeout", type=float, default=900, help="seconds per test run")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the unmutated run")
+    args = ap.parse_args(argv)
+    mutants = [m for m in MUTANTS if not args.select or args.select in m.id]
+    if args.list:
+        for m in mutants:
+            print(f"{m.id:32} {m.path[len(PKG):] if m.path.startswith(PKG) else m.path}")
+        return 0
+    if not mutants:
+        print("no mutant selected", file=sys.stderr)
+        return 2
+    if not args.no_baseline:
+        tests = sorted({t for m in mutants for t in m.tests})
+        ok, detail = baseline(tests, args.python, args.timeout)
+        print(f"baseline (unmutated): {'pass' if ok else 'FAIL'}: {detail}", flush=True)
+        if not ok:
+            print("the unmutated tests fail: fix them before judging mutants", file=sys.stderr)
+            return 1
+    results = {}
+    with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        futures = {m.id: pool.submit(run_mutant, m, args.python, args.timeout)
+                   for m in mutants}
+        for m in mutants:
+            verdict, detail, seconds = futures[m.id].result()
+            results[m.id] = verdict
+            print(f"{verdict:9} {m.id:32} {seconds:6.0f} s  {detail}", flush=True)
+    caught = sum(v == "caught" for v in results.values())
+    survived = [k for k, v in results.items() if v == "survived"]
+    stale = [k for k, v in results.items() if v == "stale"]
+    print(f"\n{caught} caught, {len(survived)} survived, {len(stale)} stale "
+          f"of {len(results)} mutants")
+    for k in survived:
+        print(f"  survived: {k}")
+    for k in stale:
+        print(f"  stale: {k}")
+    return 0 if not survived and not stale else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
