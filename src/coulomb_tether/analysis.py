@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .configurations.base import steady_state_offsets
 from .stability.polynomials import char_poly
 from .stability.routh import check_gains, first_column
 
@@ -131,7 +132,7 @@ def analyze(scenario):
         hurwitz=ok,
         routh_first_column=first_column(list(coeffs)),
         decoupled=decoupled,
-        steady_state_offsets=config.steady_state_offsets(l0, g),
+        steady_state_offsets=steady_state_offsets(config, l0, g),
         srp_offsets=srp_offsets(scenario) if scenario.srp.enabled else None,
     )
 

@@ -23,13 +23,12 @@ tau = Omega t with lengths in metres and angles in radians (as Eq. 4.43).
 """
 
 import math
-import sys
 
 import numpy as np
 from numba import njit
 
 from .. import constants
-from .base import build_linear_model, initial_fields_for
+from .base import initial_fields_for, linear_model_of
 
 name = "along-track"
 angles = ("psi", "phi")            #: kinematic angles (a1, a2) of q = (L, a1, a2)
@@ -38,6 +37,8 @@ states = ("psi", "psi'", "dL", "dL'", "phi", "phi'")
 gain_names = ("C1", "C2", "K1", "K2")
 thrusters = ("F1", "F3")           #: body-axis thrust components used
 thrust_code = 1                    #: p[CONFIG] code (dynamics.layout) of the compiled thrust law
+inputs = ("u_Q", "u_F1", "u_F3")   #: linear-model inputs (columns of B)
+decoupled = {"phi": (4, 5)}        #: decoupled mode -> state indices
 
 
 # ---------------------------------------------------------------------------
@@ -295,31 +296,4 @@ def linear_entries(l_ref, g):
     return A0, B, K
 
 
-def linear_model(l_ref, g):
-    """The closed-loop :class:`LinearModel` for reference length ``l_ref`` (m).
-
-    Parameters
-    ----------
-    l_ref : float, m
-    g : dict
-        Tilde gains.
-    """
-    return build_linear_model(sys.modules[__name__], l_ref, g, inputs=("u_Q", "u_F1", "u_F3"),
-                              decoupled={"phi": (4, 5)})
-
-
-def steady_state_offsets(l_ref, g):
-    """Steady-state deviations for a constant reference: none (A x = 0 gives x = 0).
-
-    Parameters
-    ----------
-    l_ref : float, m
-    g : dict
-        Tilde gains.
-
-    Returns
-    -------
-    dict
-        ``{"dL": 0.0 (m), "psi": 0.0 (rad), "phi": 0.0 (rad)}``.
-    """
-    return {"dL": 0.0, "psi": 0.0, "phi": 0.0}
+linear_model = linear_model_of(__name__)

@@ -163,8 +163,11 @@ def initial_fields_for(angle_names):
     return fields
 
 
-def build_linear_model(config, l_ref, g, *, inputs, decoupled):
+def build_linear_model(config, l_ref, g):
     """A :class:`LinearModel` from ``config.linear_entries`` (coupled states 0-3).
+
+    The input names (columns of B) and the decoupled modes are the configuration's
+    ``inputs`` and ``decoupled`` attributes.
 
     Parameters
     ----------
@@ -172,11 +175,55 @@ def build_linear_model(config, l_ref, g, *, inputs, decoupled):
     l_ref : float, m
     g : dict
         Tilde gains.
-    inputs : tuple of str
-        Input names (columns of B).
-    decoupled : dict
-        Decoupled mode name -> state indices.
     """
     A0, B, K = (np.array(m, dtype=float) for m in config.linear_entries(l_ref, g))
-    return LinearModel(A0=A0, B=B, K=K, states=config.states, inputs=inputs,
-                       coupled=(0, 1, 2, 3), decoupled=decoupled)
+    return LinearModel(A0=A0, B=B, K=K, states=config.states, inputs=config.inputs,
+                       coupled=(0, 1, 2, 3), decoupled=dict(config.decoupled))
+
+
+def linear_model_of(module_name):
+    """The ``linear_model(l_ref, g)`` function of the configuration module ``module_name``.
+
+    Each configuration module binds ``linear_model = linear_model_of(__name__)``, so
+    that every caller asks ``config.linear_model`` and the construction lives here.
+    """
+    import sys
+
+    def linear_model(l_ref, g):
+        """The closed-loop :class:`LinearModel` for reference length ``l_ref``.
+
+        Parameters
+        ----------
+        l_ref : float, m
+        g : dict
+            Tilde gains.
+        """
+        return build_linear_model(sys.modules[module_name], l_ref, g)
+
+    return linear_model
+
+
+def steady_state_offsets(config, l_ref, g, d=None):
+    """Steady-state deviations ``x = -A^-1 d`` of the closed-loop linear model.
+
+    Parameters
+    ----------
+    config : configuration module
+    l_ref : float, m
+    g : dict
+        Tilde gains.
+    d : array (6,), optional
+        Constant disturbance of the state derivatives (nondimensional time, the
+        units of ``config.states``); zero (a constant reference, no perturbation)
+        when omitted, where the equilibrium is the reference itself.
+
+    Returns
+    -------
+    dict
+        ``dL`` (m) and the configuration's two angles (rad).
+    """
+    model = build_linear_model(config, l_ref, g)
+    d = np.zeros(len(config.states)) if d is None else np.asarray(d, dtype=float)
+    x = -np.linalg.solve(model.A, d)
+    return {name: float(x[config.states.index(name)]) + 0.0
+            for name in ("dL",) + tuple(config.angles)}

@@ -9,13 +9,12 @@ SI units except the linear model, which uses tau = Omega t (Eq. 4.42).
 """
 
 import math
-import sys
 from decimal import Decimal, localcontext
 
 import numpy as np
 
 from .. import constants
-from .base import build_linear_model, charge_unit, initial_fields_for
+from .base import charge_unit, initial_fields_for, linear_model_of
 
 name = "radial"
 angles = ("psi", "theta")          #: (coupled, decoupled) angle names
@@ -23,6 +22,8 @@ states = ("psi", "psi'", "dL", "dL'", "theta", "theta'")
 gain_names = ("C1", "C2")
 thrusters = ()                     #: thrust components used (none: charge only)
 thrust_code = 0                    #: p[CONFIG] code of the compiled thrust law (none)
+inputs = ("u_Q",)                  #: linear-model inputs (columns of B)
+decoupled = {"theta": (4, 5)}      #: decoupled mode -> state indices
 
 
 # ---------------------------------------------------------------------------
@@ -229,26 +230,4 @@ def linear_entries(l_ref, g):
     return A0, B, K
 
 
-def linear_model(l_ref, g):
-    """The closed-loop :class:`LinearModel` for reference length ``l_ref`` (m).
-
-    Parameters
-    ----------
-    l_ref : float, m
-    g : dict
-        Tilde gains.
-    """
-    return build_linear_model(sys.modules[__name__], l_ref, g, inputs=("u_Q",),
-                              decoupled={"theta": (4, 5)})
-
-
-
-def steady_state_offsets(l_ref, g):
-    """Steady-state deviations for a constant reference: none (A x = 0 gives x = 0).
-
-    Returns
-    -------
-    dict
-        ``{"dL": 0.0 (m), "psi": 0.0 (rad)}``.
-    """
-    return {"dL": 0.0, "psi": 0.0}
+linear_model = linear_model_of(__name__)
