@@ -49,11 +49,22 @@ def gravity_difference(x, y, z, Rn):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
-    """Coulomb acceleration factor ``Q f(L) / L^3`` for r = rho1 - rho2 (and r')."""
+def separation_and_charge(dx, dy, dz, ddx, ddy, ddz, l_ref, q_ref, c1, c2):
+    """``(L, Q)``: the separation and the commanded charge product for r and r'.
+
+    Scalars in, scalars out, so that the single-run and the lane right-hand sides
+    share it (a helper taking arrays would add reference counting in the lanes).
+    """
     L = math.sqrt(dx * dx + dy * dy + dz * dz)
     Ld = (dx * ddx + dy * ddy + dz * ddz) / L
-    Q = charge_feedback(L, Ld, p[L_REF], 0.0, p[Q_REF], p[C1], p[C2])
+    return L, charge_feedback(L, Ld, l_ref, 0.0, q_ref, c1, c2)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
+    """Coulomb acceleration factor ``Q f(L) / L^3`` for r = rho1 - rho2 (and r')."""
+    L, Q = separation_and_charge(dx, dy, dz, ddx, ddy, ddz, p[L_REF], p[Q_REF], p[C1],
+                                 p[C2])
     if p[INV_DEBYE] != 0.0:
         Q *= screening_factor(L * p[INV_DEBYE], p[YUKAWA] != 0.0)
     return Q / (L * L * L)
@@ -132,10 +143,8 @@ def rhs_relative_lanes(Y, PL, DY, off, S, lo, hi):
         dx, dyy, dz = Y[l] - Y[6 * S + l], Y[S + l] - Y[7 * S + l], Y[2 * S + l] - Y[8 * S + l]
         ddx, ddy = Y[3 * S + l] - Y[9 * S + l], Y[4 * S + l] - Y[10 * S + l]
         ddz = Y[5 * S + l] - Y[11 * S + l]
-        L = math.sqrt(dx * dx + dyy * dyy + dz * dz)
-        Ld = (dx * ddx + dyy * ddy + dz * ddz) / L
-        Q = charge_feedback(L, Ld, PL[L_REF * S + l], 0.0, PL[Q_REF * S + l],
-                            PL[C1 * S + l], PL[C2 * S + l])
+        L, Q = separation_and_charge(dx, dyy, dz, ddx, ddy, ddz, PL[L_REF * S + l],
+                                     PL[Q_REF * S + l], PL[C1 * S + l], PL[C2 * S + l])
         s = Q / (L * L * L)
         Rn = PL[RN * S + l]
         # scalars in, scalars out: a helper taking the arrays would add reference
