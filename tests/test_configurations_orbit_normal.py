@@ -32,7 +32,7 @@ def test_registered():
 
 
 def test_q_ref_table_52():
-    # Table 5.2 (unit C^2 per ERRATA): 6.9304e-13 C^2 = 0.69304 uC^2
+    # Table 5.2 (unit C^2, see docs/dissertation-notes.md): 6.9304e-13 C^2 = 0.69304 uC^2
     assert orbit_normal.q_ref(150.0, 150.0, 25.0, OMEGA) == pytest.approx(6.9304e-13, rel=1e-5)
 
 
@@ -159,11 +159,11 @@ def test_linear_matches_nonlinear_quadratically(table52):
 def test_char_poly_is_eq_528_as_corrected():
     poly, lam, g = char_poly_symbolic(orbit_normal)
     K1, K2, K3 = g["K1"], g["K2"], g["K3"]
-    # ERRATA: the constant term ends in +4 Omega^4
+    # erratum: the constant term ends in +4 Omega^4
     eq528 = lam**4 + K3 * lam**3 + (K1 + K2 - 1) * lam**2 + (K2 * K3 - 4 * K3) * lam \
         + (K1 * K2 - 4 * K1 - K2 + 4)
     assert sympy.expand(poly - eq528) == 0
-    # Eq. 5.30 (no phi rate feedback), lambda^2 coefficient K1 + K2 - 1 (ERRATA)
+    # Eq. 5.30 (no phi rate feedback), lambda^2 coefficient K1 + K2 - 1 (erratum)
     eq530 = lam**4 + (K1 + K2 - 1) * lam**2 + (K1 * K2 - 4 * K1 - K2 + 4)
     assert sympy.expand(poly.subs(K3, 0) - eq530) == 0
     # the open loop (Eq. 5.9a-b) is unstable: lambda^4 - lambda^2 + 4 has roots Re != 0

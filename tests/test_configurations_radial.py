@@ -20,7 +20,7 @@ def test_q_ref_table_41():
 
 def test_q_ref_other_configurations_table_52():
     assert along_track.q_ref(150.0, 150.0, 25.0, OMEGA) == 0.0
-    # Table 5.2 (unit per ERRATA): 0.69304 uC^2
+    # Table 5.2 (unit C^2, an erratum): 0.69304 uC^2
     assert orbit_normal.q_ref(150.0, 150.0, 25.0, OMEGA) * 1e12 == pytest.approx(0.69304, abs=5e-6)
 
 

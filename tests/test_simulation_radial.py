@@ -32,7 +32,7 @@ def test_dataset_schema(fig45, table41):
         assert ds[var].attrs["units"] == unit
     assert ds.attrs["scenario"] == table41.to_toml()
     assert ds.attrs["coulomb_tether_version"]
-    # q1 q2 = Q exactly as allocated (ERRATA: q2 = sign(Q) q1)
+    # q1 q2 = Q exactly as allocated (corrected Eq. 4.22: q2 = sign(Q) q1)
     assert np.allclose(ds.q1 * ds.q2, ds.Q, rtol=1e-14)
 
 

@@ -1,4 +1,4 @@
-"""Differential solar radiation pressure (Eq. 5.34, Sec. 5.4.3, ERRATA)."""
+"""Differential solar radiation pressure (Eq. 5.34 as corrected, Sec. 5.4.3)."""
 
 import json
 import math

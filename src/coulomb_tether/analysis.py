@@ -56,7 +56,7 @@ class Analysis:
     srp_offsets: dict | None = None
 
     def to_dict(self):
-        """The JSON object of ``ctether analyze --json`` (PRODUCT.md)."""
+        """The JSON object of ``ctether analyze --json`` (docs/output.md)."""
         return {
             "configuration": self.configuration,
             "Q_ref": self.Q_ref,

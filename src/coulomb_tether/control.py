@@ -27,8 +27,9 @@ def charge_feedback(L, L_rate, L_ref, L_ref_rate, q_ref, C1, C2):
 def allocate_charges(Q):
     """Craft charges realising the product ``Q`` with equal magnitudes (C).
 
-    ``q1 = sqrt|Q|``, ``q2 = sign(Q) q1`` (Eq. 4.21-4.22 as corrected in ERRATA: the
-    dissertation's ``q2 = -q1`` only realises ``q1 q2 = Q`` while Q < 0).
+    ``q1 = sqrt|Q|``, ``q2 = sign(Q) q1``: Eq. 4.21-4.22 as corrected in
+    docs/dissertation-notes.md (the dissertation's ``q2 = -q1`` only realises
+    ``q1 q2 = Q`` while Q < 0).
 
     Parameters
     ----------
@@ -48,7 +49,8 @@ def debye_factor(L, inv_debye, yukawa):
     """Screening factor of the Coulomb force at separation L (nondimensional).
 
     ``exp(-L/ld)`` as Eq. 4.2 writes it, or the Yukawa gradient
-    ``exp(-L/ld) (1 + L/ld)`` (ERRATA). ``inv_debye = L0 / ld``; 0 means vacuum.
+    ``exp(-L/ld) (1 + L/ld)`` (the Eq. 4.2 erratum in docs/dissertation-notes.md).
+    ``inv_debye = L0 / ld``; 0 means vacuum.
     """
     if inv_debye == 0.0:
         return 1.0

@@ -18,18 +18,18 @@ Models
 Element charges
 ---------------
 Eq. 2.1-2.3 print the area element as ``r cos(psi) dtheta dpsi``; it is
-``r^2 cos(psi) dtheta dpsi`` (ERRATA), so ``dq = q cos(psi) dpsi dtheta / (4 pi)``. On a
+``r^2 cos(psi) dtheta dpsi``, so ``dq = q cos(psi) dpsi dtheta / (4 pi)``. On a
 discrete mesh the weights ``cos(psi_i)`` are scaled so that the element charges sum to
-``q`` (ERRATA): the mesh error is then pure geometry, and it tends to zero as the mesh
-is refined.
+``q``: the mesh error is then pure geometry, and it tends to zero as the mesh is
+refined (both derived in docs/dissertation-notes.md).
 
 Screening
 ---------
 ``screening="dissertation"`` (default) applies the Debye factor as Eq. 2.7-2.9 write it:
 ``F = k_c q dq exp(-s/lambda_d) / s^2``. ``screening="yukawa"`` uses the gradient of the
 screened potential ``k_c q exp(-s/lambda_d) / s``, which carries an extra factor
-``(1 + s/lambda_d)`` (ERRATA, Eq. 4.2 note). Both reduce to Coulomb's law as
-``lambda_d -> inf``.
+``(1 + s/lambda_d)`` (the Eq. 4.2 erratum in docs/dissertation-notes.md). Both reduce
+to Coulomb's law as ``lambda_d -> inf``.
 
 Sign convention
 ---------------
@@ -158,7 +158,7 @@ def _mesh_counts(mesh_deg):
 
 
 def sphere_mesh(radius, charge, mesh_deg=10.0, *, mesh="midpoint", normalize=True):
-    """Discretize a uniformly charged sphere (Eq. 2.1-2.4, with the ERRATA weights).
+    """Discretize a uniformly charged sphere (Eq. 2.1-2.4, with the corrected weights).
 
     Parameters
     ----------
@@ -176,7 +176,7 @@ def sphere_mesh(radius, charge, mesh_deg=10.0, *, mesh="midpoint", normalize=Tru
         ``"equal-area"``: ring centres at the mid-points of ``n_psi`` bands of equal
         area (uniform in ``sin(psi)``), equal ring charges.
     normalize : bool
-        Scale the element charges to sum to ``q`` (ERRATA; default). ``False`` keeps
+        Scale the element charges to sum to ``q`` (default). ``False`` keeps
         Eq. 2.3 literally, ``dq = q cos(psi_i) dpsi dtheta / (4 pi)``, whose midpoint
         sum exceeds ``q`` by the factor ``(dpsi/2) / sin(dpsi/2)``.
 
@@ -655,7 +655,7 @@ def sphere_force(
     screening : {"dissertation", "yukawa"}
         Screening law (see the module docstring).
     normalize : bool
-        Element charges sum to ``q`` (default, ERRATA); ``False`` for Eq. 2.3 literally.
+        Element charges sum to ``q`` (default); ``False`` for Eq. 2.3 literally.
 
     Returns
     -------
@@ -688,7 +688,7 @@ def mesh_error_study(
     """Fig. 2.4: Eq. 2.10 error of the discretized model in vacuum against mesh size.
 
     In vacuum the point-charge force is exact (shell theorem), so the error is pure
-    discretization error and tends to zero with the mesh size (ERRATA).
+    discretization error and tends to zero with the mesh size.
 
     Parameters
     ----------
@@ -704,7 +704,7 @@ def mesh_error_study(
     mesh : {"midpoint", "equal-area"}
         Mesh kind.
     normalize : bool
-        Element charges sum to ``q`` (default, ERRATA); ``False`` for Eq. 2.3 literally.
+        Element charges sum to ``q`` (default); ``False`` for Eq. 2.3 literally.
 
     Returns
     -------

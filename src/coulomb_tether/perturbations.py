@@ -9,7 +9,7 @@ the +orbit-normal side and at the azimuth ``sun_azimuth`` from x.
 Eq. 5.34 reads ``r_s = -Cr A F / (m c) r / |r|^3`` with r from the Sun to the planet
 (in AU); with the leading minus sign the acceleration would point *towards* the Sun.
 Radiation pressure pushes away from the Sun, and the dissertation's offsets
-(-0.0255 rad, -0.2125 m) follow only with that direction (ERRATA), so here
+(-0.0255 rad, -0.2125 m) follow only with that direction (docs/dissertation-notes.md), so here
 
     a_i = Cr A_i F / (m_i c d^2) * (-s_hat),     d in AU, s_hat the unit Sun vector.
 
@@ -65,7 +65,7 @@ def srp_acceleration(area, mass, *, cr=constants.SRP_CR, flux=constants.SOLAR_FL
     Returns
     -------
     numpy.ndarray (3,)
-        Points away from the Sun (ERRATA, Eq. 5.34).
+        Points away from the Sun (Eq. 5.34 as corrected in docs/dissertation-notes.md).
     """
     magnitude = cr * area * flux / (mass * light_speed * distance**2)
     return -magnitude * sun_direction(elevation, azimuth)

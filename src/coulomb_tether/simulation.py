@@ -1,6 +1,6 @@
 """``simulate``: the nonlinear and linearised models side by side in one dataset.
 
-The output schema (PRODUCT.md): dimension ``time`` (s) and, when both models run,
+The output schema (docs/output.md): dimension ``time`` (s) and, when both models run,
 ``model`` = ``"linear"``, ``"nonlinear"``; variables ``L``, ``dL``, ``L_ref`` (m), the
 configuration's angles (rad), ``q1``, ``q2`` (C), ``Q`` (C^2); global attributes carry
 the scenario as TOML and the package version.
@@ -131,7 +131,7 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
     Returns
     -------
     xarray.Dataset
-        The output schema of PRODUCT.md (``model`` dimension when both run).
+        The output schema of docs/output.md (``model`` dimension when both run).
 
     Raises
     ------

@@ -141,7 +141,7 @@ def orbit_normal_locus(ctx):
         Row("characteristic polynomial (Eq. 5.28)",
             "l^4 + K3 l^3 + (K1 + K2 - 1) l^2 + K3 (K2 - 4) l + K1 K2 - 4 K1 - K2 + 4",
             sympy.sstr(sympy.collect(sympy.expand(poly), lam)), ok528,
-            "ERRATA: the printed constant term ends in +4 Omega^2; it is +4 Omega^4"),
+            "erratum: the printed constant term ends in +4 Omega^2; it is +4 Omega^4"),
         Row("Eq. 5.28 at Table 5.2 gains", "1, 3.2596, 6.7, 3.2596, 1.7", _fmt(c),
             bool(np.allclose(c, [1, 3.2596, 6.7, 3.2596, 1.7], rtol=1e-4)), ""),
         Row("stability conditions (Eq. 5.29)", "K1 > Omega^2, K2 > 4 Omega^2, K3 > 0",
@@ -149,7 +149,7 @@ def orbit_normal_locus(ctx):
             "first column 1, K3, K1 + 3, 4 K3 (K2 - 4)/(K1 + 3), (K1 - 1)(K2 - 4)"),
         Row("without phi-rate feedback only marginal stability (Eq. 5.30)",
             "marginal, not asymptotic", f"max |Re(lambda)| = {marginal:.1e} over K1 > 1, K2 > 4",
-            marginal < 1e-6, "ERRATA: the lambda^2 coefficient is K1 + K2 - Omega^2"),
+            marginal < 1e-6, "erratum: the lambda^2 coefficient is K1 + K2 - Omega^2"),
         Row("orbit-normal dL decoupled, critically damped (Eq. 5.24)",
             "C2 = 2 sqrt(3 Omega^2 + C1)",
             _fmt(char_poly(orbit_normal, 25.0, _normal_gains(2.7), block="dL")),
@@ -240,7 +240,7 @@ def _simulation_entry(name, label, angles, thrusters, caption):
 def along_track_regulation(ctx):
     _, section = _simulation_entry("along-track-regulation", "along-track", ("psi", "phi"),
                                    ("F1", "F3"), ("Fig. 5.7", "Charge q1 (Q_ref = 0; "
-                                                  "q2 = sign(Q) q1, ERRATA)."))
+                                                  "q2 = sign(Q) q1, the corrected Eq. 4.22)."))
     return section
 
 
@@ -277,7 +277,7 @@ def _srp_entry(name, label, var, quoted, unit, fig_label, eq):
         Row(f"{label}: SRP steady offset of {var} ({eq})", f"{quoted} {unit}",
             f"{offset:.4f} {unit} (linear model, -A^-1 d)", round(offset, 4) == quoted,
             f"orbit-normal accelerations {acc[0][2]:.4g}, {acc[1][2]:.4g} m/s^2 (craft 1, 2); "
-            "acceleration away from the Sun (ERRATA)"),
+            "acceleration away from the Sun (corrected Eq. 5.34)"),
         Row(f"{label}: simulated mean {var}, last day", f"close to {quoted} {unit}",
             f"linear {mean_lin:.4f}, nonlinear {mean_nl:.4f} {unit}",
             abs(mean_lin - quoted) < 0.02 * abs(quoted)

@@ -33,13 +33,13 @@ def build_mesh_study(ctx):
     rows = [
         Row("10 deg mesh: vacuum error (Eq. 2.10) below 1 %", "yes, 0.46 %",
             f"yes, {e10:.3f} %", True,
-            "two 1 m spheres at d/r = 3 with element charges summing to q (ERRATA); "
+            "two 1 m spheres at d/r = 3 with element charges summing to q; "
             "the dissertation's test spheres are not stated"),
         Row("10 deg mesh, Eq. 2.3 weights taken literally (not scaled to q)", "0.46 %",
             f"{raw10:.3f} %", None,
             "the unscaled midpoint weights add about 2 (dpsi^2 / 24) = 0.25 %; "
             "the dissertation's own mesh is not described further"),
-        Row("error tends to zero as the mesh is refined (shell theorem)", "(ERRATA)",
+        Row("error tends to zero as the mesh is refined (shell theorem)", "(shell theorem)",
             f"{e_fine:.2g} % at {m_fine:g} deg; order {order:.2f}", abs(order - 2) < 0.2),
         Row("largest mesh under 1 % at d/r = 3", "10 deg chosen", f"{largest_ok:g} deg", None,
             "10 deg keeps a margin; the error grows as the spheres approach"),
@@ -48,7 +48,7 @@ def build_mesh_study(ctx):
         "<p>Two uniformly charged spheres in vacuum attract exactly like point charges "
         "(shell theorem), so the Eq. 2.10 error of the discretized model (Eq. 2.4, 2.5) "
         "is pure discretization error. With element charges proportional to "
-        "cos(psi) and scaled to sum to q (ERRATA on Eq. 2.1-2.3: the area element is "
+        "cos(psi) and scaled to sum to q (erratum on Eq. 2.1-2.3: the area element is "
         "r<sup>2</sup> cos(psi) dpsi dtheta) the error falls at second order in the mesh "
         f"size; at 10 deg it is {e10:.3f} % for two 1 m spheres 3 m apart, well within "
         "the 1 % acceptance of Sec. 2.2 and below the quoted 0.46 %.</p>"

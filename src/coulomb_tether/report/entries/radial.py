@@ -35,7 +35,8 @@ def reference_charges(ctx):
         agrees = abs(value - quoted) <= 5e-6 * max(abs(quoted), 1.0)
         rows.append(Row(label, f"{quoted:g} uC^2", f"{value:.6g} uC^2", agrees,
                         "m1 = m2 = 150 kg, L = 25 m" + (
-                            "; ERRATA: the table's unit is C^2 x 1e-12" if quoted > 0.5 else "")))
+                            "; erratum: the table's unit is C^2 x 1e-12" if quoted > 0.5
+                            else "")))
     exact = radial.q_ref_exact(150.0, 150.0, L, omega)
     lin = radial.q_ref(150.0, 150.0, L, omega)
     rows.append(Row("radial Q_ref, exact nonlinear equilibrium", "(not given)",
