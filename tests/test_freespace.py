@@ -12,6 +12,9 @@ from scipy.special import exp1
 
 from coulomb_tether import freespace as fs
 from coulomb_tether.constants import K_C
+from coulomb_tether.errors import ScenarioError
+from coulomb_tether.freespace.force import force_shape, force_shape_slope, relative_motion
+from coulomb_tether.screening import SCREENINGS, debye_factor
 
 EQUAL = dict(m1=50.0, m2=50.0, r1=0.5, r2=0.5)  # Table 3.1
 GLUON = dict(m1=50.0, m2=1000.0, r1=0.5, r2=10.0)
@@ -51,6 +54,13 @@ def test_table_3_1_scenarios():
     assert (eq.m1, eq.m2, eq.r1, eq.r2, eq.d0) == (50.0, 50.0, 0.5, 0.5, 2.0)
     assert (gd.m1, gd.m2, gd.r1, gd.r2, gd.d0) == (50.0, 1000.0, 0.5, 10.0, 15.0)
     assert eq.solve().converged and gd.solve().converged
+    assert eq.screening == "dissertation"
+    data = tomllib.loads((base / "freespace-equal-mass.toml").read_text())
+    data["freespace"]["screening"] = "yukawa"
+    assert fs.problem_from_dict(data).screening == "yukawa"
+    data["freespace"]["screening"] = "debye-factor"
+    with pytest.raises(ScenarioError, match="freespace.screening"):
+        fs.problem_from_dict(data)
 
 
 # --- closed forms and independent computations -----------------------------------------
@@ -77,10 +87,17 @@ def test_vacuum_matches_closed_form(d0, d1, params):
     assert t1 + t2 == pytest.approx(4 * HOUR, rel=1e-12)
 
 
-def _reference_by_quad(d0, d1, T, lam, m1, m2, r1, r2):
-    """Independent: P(d) = exp(-d/l)/d - E1(d/l)/l, brentq and adaptive quad."""
-    def P(d):
-        return math.exp(-d / lam) / d - exp1(d / lam) / lam
+def _potential(lam, screening):
+    """Closed forms of P(d) = int_d^inf S(s/l)/s^2 ds: exp(-d/l)/d - E1(d/l)/l for
+    S = exp(-x), the Yukawa potential exp(-d/l)/d for S = (1 + x) exp(-x)."""
+    if screening == "yukawa":
+        return lambda d: math.exp(-d / lam) / d
+    return lambda d: math.exp(-d / lam) / d - exp1(d / lam) / lam
+
+
+def _reference_by_quad(d0, d1, T, lam, m1, m2, r1, r2, screening="dissertation"):
+    """Independent: closed-form P(d), brentq and adaptive quad."""
+    P = _potential(lam, screening)
 
     ds = brentq(lambda s: P(d0) + P(d1) - 2 * P(s), d0, d1, xtol=1e-14, rtol=1e-15)
 
@@ -98,12 +115,14 @@ def _reference_by_quad(d0, d1, T, lam, m1, m2, r1, r2):
     return math.sqrt(a_coef * K_C * mu / (r1 * r2)), T * i1 / (i1 + i2), ds
 
 
-@pytest.mark.parametrize("d0,d1,lam,params", [(2.0, 12.0, 100.0, EQUAL),
-                                              (15.0, 60.0, 50.0, GLUON),
-                                              (2.0, 40.0, 10.0, EQUAL)])
-def test_screened_matches_independent_quadrature(d0, d1, lam, params):
-    sol = fs.solve_bangbang(d0, d1, 6 * HOUR, debye_length=lam, **params)
-    v, t0, ds = _reference_by_quad(d0, d1, 6 * HOUR, lam, **params)
+@pytest.mark.parametrize("d0,d1,lam,params,screening", [
+    (2.0, 12.0, 100.0, EQUAL, "dissertation"), (15.0, 60.0, 50.0, GLUON, "dissertation"),
+    (2.0, 40.0, 10.0, EQUAL, "dissertation"), (2.0, 40.0, 10.0, EQUAL, "yukawa"),
+    (15.0, 60.0, 50.0, GLUON, "yukawa")])
+def test_screened_matches_independent_quadrature(d0, d1, lam, params, screening):
+    sol = fs.solve_bangbang(d0, d1, 6 * HOUR, debye_length=lam, screening=screening,
+                            **params)
+    v, t0, ds = _reference_by_quad(d0, d1, 6 * HOUR, lam, **params, screening=screening)
     assert sol.switch_separation == pytest.approx(ds, rel=1e-12)
     assert sol.voltage == pytest.approx(v, rel=1e-7)  # limited by the reference's quad
     assert sol.switch_time == pytest.approx(t0, rel=1e-7)
@@ -126,13 +145,51 @@ def test_initial_guess_is_exact_for_small_increments():
     assert t0 / sol.switch_time == pytest.approx(1.0, abs=1e-3)
 
 
+@pytest.mark.parametrize("screening", SCREENINGS)
+def test_force_law_is_the_screened_coulomb_law(screening):
+    """Every free-space use of the force (the equation of motion, the quadrature's
+    potential, the replayed force) is the vacuum law times screening.debye_factor."""
+    lam, v, mu = 7.0, 3000.0, 25.0
+    d = np.array([1.5, 4.0, 7.0, 20.0, 60.0])
+    q = 0.5 * v / K_C
+    coulomb = K_C * q * q / d**2 * debye_factor(d, lam, screening)
+    a_coef = 0.25 * v**2 / (K_C * mu)
+    acc = [relative_motion(0.0, [x, 0.0], a_coef, 1 / lam, screening == "yukawa")[1]
+           for x in d]
+    np.testing.assert_allclose(mu * np.array(acc), coulomb, rtol=1e-15)
+    # the potential difference of the quadrature against the closed form
+    P = _potential(lam, screening)
+    sol = fs.solve_bangbang(2.0, 40.0, HOUR, debye_length=lam, screening=screening)
+    assert P(2.0) - P(sol.switch_separation) == pytest.approx(
+        P(sol.switch_separation) - P(40.0), rel=1e-13)
+    h = fs.replay(2.0, v, 100.0, 200.0, debye_length=lam, screening=screening, n_points=5)
+    dd = h.d.values
+    np.testing.assert_allclose(
+        h.force, np.sign(h.voltage) * K_C * q * q / dd**2 * debye_factor(dd, lam, screening),
+        rtol=1e-15)
+
+
+@pytest.mark.parametrize("screening", SCREENINGS)
+def test_force_slope_is_the_derivative(screening):
+    """The shooting sensitivities use f'(d): against a central difference of f."""
+    yuk = screening == "yukawa"
+    for d, inv_lam in ((2.0, 0.01), (12.0, 0.1), (30.0, 0.2), (5.0, 0.0)):
+        h = 1e-3 * d
+        f1, f2 = (force_shape(d + h, inv_lam, yuk) - force_shape(d - h, inv_lam, yuk),
+                  force_shape(d + 2 * h, inv_lam, yuk) - force_shape(d - 2 * h, inv_lam, yuk))
+        fd = (8 * f1 - f2) / (12 * h)  # fourth order
+        f, fp = force_shape_slope(d, inv_lam, yuk)
+        assert f == force_shape(d, inv_lam, yuk)
+        assert fp == pytest.approx(fd, rel=1e-9, abs=0)
+
+
 # --- two solvers and an ODE replay ----------------------------------------------------
 
 CASES = [
-    (2.0, 3.0, 0.1 * 86400, 100.0, EQUAL, "debye-factor"),
-    (2.0, 12.0, 4 * HOUR, 100.0, EQUAL, "debye-factor"),
-    (2.0, 20.0, 12 * HOUR, 50.0, EQUAL, "debye-factor"),
-    (15.0, 25.0, HOUR, 100.0, GLUON, "debye-factor"),
+    (2.0, 3.0, 0.1 * 86400, 100.0, EQUAL, "dissertation"),
+    (2.0, 12.0, 4 * HOUR, 100.0, EQUAL, "dissertation"),
+    (2.0, 20.0, 12 * HOUR, 50.0, EQUAL, "dissertation"),
+    (15.0, 25.0, HOUR, 100.0, GLUON, "dissertation"),
     (30.0, 40.0, 2 * HOUR, 50.0, GLUON, "yukawa"),
 ]
 
@@ -166,6 +223,11 @@ def test_no_solution_is_explained():
     assert fs.solve_bangbang(5.0, 3.0, HOUR).to_dict()["voltage"] is None
     with pytest.raises(ValueError, match="m1"):
         fs.solve_bangbang(2.0, 3.0, HOUR, m1=-1.0)
+    with pytest.raises(ValueError, match="screening"):
+        fs.solve_bangbang(2.0, 3.0, HOUR, screening="debye-factor")
+    # no shooting where the voltage is not representable
+    over = fs.solve_bangbang(2.0, 1e5, HOUR, debye_length=100.0, method="shooting")
+    assert not over.converged and "underflows" in over.message
 
 
 # --- maps -----------------------------------------------------------------------------

@@ -92,6 +92,9 @@ FREESPACE_TABLES = {
         "d1": _f(check="positive", unit="m", doc="final separation"),
         "duration": _f(check="positive", unit="s", doc="manoeuvre time"),
         "debye_length": _f(math.inf, "positive", "m", "Debye length"),
+        "screening": Field("str", default="dissertation", check=("dissertation", "yukawa"),
+                           doc="'dissertation': exp(-d/ld) (Eq. 3.6); "
+                               "'yukawa': exp(-d/ld) (1 + d/ld)"),
     },
 }
 

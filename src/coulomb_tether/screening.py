@@ -50,6 +50,29 @@ def screening_factor(x, yukawa):
     return f
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def screening_slope(x, yukawa):
+    """The derivative ``df/dx`` of :func:`screening_factor`.
+
+    Needed where a force gradient enters (the shooting sensitivities of chapter 3).
+
+    Parameters
+    ----------
+    x : float, dimensionless
+        Separation over Debye length, ``d / lambda_d``.
+    yukawa : bool
+        False: ``-exp(-x)``; True: ``-x exp(-x)``.
+
+    Returns
+    -------
+    float, dimensionless
+    """
+    g = -math.exp(-x)
+    if yukawa:
+        g *= x
+    return g
+
+
 def is_yukawa(screening, key="screening"):
     """``True`` for ``"yukawa"``, ``False`` for ``"dissertation"``; else ValueError.
 

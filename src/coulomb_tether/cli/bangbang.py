@@ -9,6 +9,7 @@ import math
 import re
 
 from ..errors import ScenarioError
+from ..screening import SCREENINGS
 from . import check_figure_path, positive
 
 _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0, "d": 86400.0}
@@ -16,9 +17,6 @@ _TIME_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|
                       r"\s*(s|min|h|d)?\s*$", re.IGNORECASE)
 
 # Table 3.1, equal-mass craft
-#: CLI vocabulary (shared with the scenario and `sphere`) -> freespace module names
-_SCREENING = {"dissertation": "debye-factor", "yukawa": "yukawa"}
-
 _DEFAULTS = {"m1": 50.0, "m2": 50.0, "r1": 0.5, "r2": 0.5, "d0": 2.0, "debye": 100.0}
 
 
@@ -72,7 +70,7 @@ def _add_craft_options(p):
     p.add_argument("--r2", type=float, help="radius of craft 2 in m (default 0.5)")
     p.add_argument("--method", choices=("semi-analytic", "shooting"), default="semi-analytic",
                    help="energy quadrature (default) or the dissertation's shooting method")
-    p.add_argument("--screening", choices=("dissertation", "yukawa"), default="dissertation",
+    p.add_argument("--screening", choices=SCREENINGS, default="dissertation",
                    help="'dissertation': exp(-d/lambda_d)/d^2 as Eq. 3.6 (default); 'yukawa': "
                    "(1 + d/lambda_d) exp(-d/lambda_d)/d^2 (same names as the scenario's "
                    "plasma.screening and 'ctether sphere')")
@@ -137,7 +135,7 @@ def _bangbang(args):
                             f"{vals['r1'] + vals['r2']:g} m", d0)
     sol = solve_bangbang(d0, d1, t, m1=vals["m1"], m2=vals["m2"], r1=vals["r1"],
                          r2=vals["r2"], debye_length=vals["debye"], method=args.method,
-                         screening=_SCREENING[args.screening])
+                         screening=args.screening)
     if args.json:
         print(json.dumps(sol.to_dict()))
     elif sol.converged:
@@ -168,7 +166,7 @@ def _bangbang_map(args):
     times = np.linspace(t_lo, t_hi, nt)
     kw = dict(m1=vals["m1"], m2=vals["m2"], r1=vals["r1"], r2=vals["r2"],
               debye_length=vals["debye"], method=args.method,
-              screening=_SCREENING[args.screening])
+              screening=args.screening)
     d0 = args.d0 if args.d0 is not None else [vals["d0"]]
     for v in d0:
         positive("--d0", v)
