@@ -148,6 +148,25 @@ MUTANTS = [
            "acc += w_m[m] * screening_factor(s * inv_lam, yukawa) / (s2 * s2)", ES),
     Mutant("es-mesh-weight", PKG + "electrostatics.py", "        weight = np.cos(psi)",
            "        weight = np.sin(psi)", ES),
+    # --- free-space dynamics (chapter 3) ----------------------------------------
+    Mutant("fs-force-power", PKG + "freespace/force.py",
+           "    return screening_factor(d * inv_lam, yukawa) / (d * d)",
+           "    return screening_factor(d * inv_lam, yukawa) / d", FS),
+    Mutant("fs-sensitivity", PKG + "freespace/force.py",
+           "        dy += [y[3], a_signed * (f + fp * y[2])]",
+           "        dy += [y[3], a_signed * (f - fp * y[2])]", FS),
+    Mutant("fs-potential-integrand", PKG + "freespace/quadrature.py",
+           "        num += g * screening_factor(s * inv_lam, yukawa)",
+           "        num += g * screening_factor(2.0 * s * inv_lam, yukawa)", FS),
+    Mutant("fs-phase-time", PKG + "freespace/quadrature.py",
+           "        i1 += wo[j] * 2.0 * math.sqrt(c1) * d * math.sqrt(d)",
+           "        i1 += wo[j] * 2.0 * math.sqrt(c1) * d * d", FS),
+    Mutant("fs-voltage", PKG + "freespace/force.py",
+           "    return math.sqrt(a_coef * K_C * mu / (r1 * r2))",
+           "    return math.sqrt(a_coef * K_C * mu / (r1 + r2))", FS),
+    Mutant("screening-slope", PKG + "screening.py", "        g *= x
+", "        g *= 1.0 + x
+", FS),
     # --- reference charges and linear models ------------------------------------
     Mutant("qref-radial", PKG + "configurations/radial.py",
            "    return -3.0 * charge_unit(m1, m2, l_ref, omega, k_c)",
