@@ -164,9 +164,7 @@ MUTANTS = [
     Mutant("fs-voltage", PKG + "freespace/force.py",
            "    return math.sqrt(a_coef * K_C * mu / (r1 * r2))",
            "    return math.sqrt(a_coef * K_C * mu / (r1 + r2))", FS),
-    Mutant("screening-slope", PKG + "screening.py", "        g *= x
-", "        g *= 1.0 + x
-", FS),
+    Mutant("screening-slope", PKG + "screening.py", "        g *= x\n", "        g *= 1.0 + x\n", FS),
     # --- reference charges and linear models ------------------------------------
     Mutant("qref-radial", PKG + "configurations/radial.py",
            "    return -3.0 * charge_unit(m1, m2, l_ref, omega, k_c)",
