@@ -16,7 +16,9 @@ from coulomb_tether.dynamics.propagate import propagate
 from coulomb_tether.stability.polynomials import char_poly, char_poly_symbolic
 from coulomb_tether.stability.routh import StabilityWarning, first_column, hurwitz
 
-from _configuration_checks import input_jacobian, spherical_rhs, state_jacobian
+from _configuration_checks import (assert_jacobian_close, assert_unit_vector_derivatives,
+                                   input_jacobian, reference_residual,
+                                   spherical_rhs, state_jacobian, tidal_allowance)
 
 OMEGA = constants.OMEGA_GEO
 
@@ -50,23 +52,17 @@ def test_kinematics_round_trip():
     for _ in range(50):
         L, psi, phi = rng.uniform(1, 50), rng.uniform(-3, 3), rng.uniform(-1.5, 1.5)
         r, _ = cartesian_from_spherical(along_track, np.array([L, psi, phi]), np.zeros(3))
-        assert np.allclose(along_track.angles_from_vector(r), (L, psi, phi), atol=1e-12)
+        # measured: 7e-15 on L up to 50 m
+        np.testing.assert_allclose(along_track.angles_from_vector(r), (L, psi, phi),
+                                   rtol=1e-13, atol=1e-13)
         # the tether is the body axis b2 of [BO] = R1(phi) R3(psi)
         C = along_track.dcm(psi, phi)
-        assert np.allclose(C @ r, [0, L, 0], atol=1e-12)
-        assert np.allclose(C @ C.T, np.eye(3), atol=1e-14)
+        np.testing.assert_allclose(C @ r, [0, L, 0], rtol=0, atol=1e-13)
+        np.testing.assert_allclose(C @ C.T, np.eye(3), rtol=0, atol=1e-14)
 
 
 def test_unit_vector_derivatives_by_finite_differences():
-    psi, phi, h = 0.3, -0.2, 1e-5
-    u, ua, ub, uaa, uab, ubb = along_track.unit_vector_derivatives(psi, phi)
-    f = lambda a, b: along_track.unit_vector_derivatives(a, b)[0]   # noqa: E731
-    assert np.allclose(ua, (f(psi + h, phi) - f(psi - h, phi)) / (2 * h), atol=1e-9)
-    assert np.allclose(ub, (f(psi, phi + h) - f(psi, phi - h)) / (2 * h), atol=1e-9)
-    d = lambda i, a, b: along_track.unit_vector_derivatives(a, b)[i]  # noqa: E731
-    assert np.allclose(uaa, (d(1, psi + h, phi) - d(1, psi - h, phi)) / (2 * h), atol=1e-9)
-    assert np.allclose(uab, (d(1, psi, phi + h) - d(1, psi, phi - h)) / (2 * h), atol=1e-9)
-    assert np.allclose(ubb, (d(2, psi, phi + h) - d(2, psi, phi - h)) / (2 * h), atol=1e-9)
+    assert_unit_vector_derivatives(along_track, 0.3, -0.2)
 
 
 @pytest.mark.parametrize("masses", [(150.0, 150.0), (100.0, 400.0)])
@@ -79,17 +75,19 @@ def test_linear_A_and_B_are_jacobians_of_nonlinear(table51, masses, cw_limit):
                            "control.K1": 5.0, "control.K2": 1.5})
     problem = build(scn)
     if cw_limit:
-        problem.p[0] = 1e10
+        problem.p[0] = 1e14
     lin = problem.config.linear_model(problem.l0, problem.gains)
-    tol = 1e-6 if cw_limit else 1e-4
-    J = state_jacobian(problem)
-    assert np.allclose(J, lin.A, atol=tol * np.abs(lin.A).max(), rtol=0)
+    tidal = tidal_allowance(problem)
+    assert_jacobian_close(state_jacobian(problem), lin.A, problem, tidal)
     B, p_open = input_jacobian(problem)
-    assert np.allclose(B, lin.B, atol=tol, rtol=0)
-    J0 = state_jacobian(problem, p_open)
-    assert np.allclose(J0, lin.A0, atol=tol * np.abs(lin.A0).max(), rtol=0)
-    # the reference is an equilibrium up to the second-order tidal terms (O(L/R))
-    assert np.abs(spherical_rhs(problem, np.zeros(6))).max() < (1e-10 if cw_limit else 1e-5)
+    # inputs in m/tau^2: divided by L0 like the states
+    assert_jacobian_close(B, lin.B, problem, tidal,
+                          cols=np.full(len(lin.inputs), problem.l0))
+    assert_jacobian_close(state_jacobian(problem, p_open), lin.A0, problem, tidal)
+    # the reference is an equilibrium up to the tidal imbalance of the exact two-body
+    # law (unequal masses: 5.3e-7 rad/tau^2 at GEO); round-off measured 2.5e-15
+    np.testing.assert_allclose(spherical_rhs(problem, np.zeros(6)),
+                               reference_residual(problem), rtol=0, atol=1e-13)
 
 
 def test_thrust_is_orthogonal_to_line_of_sight_random_states():
@@ -98,12 +96,13 @@ def test_thrust_is_orthogonal_to_line_of_sight_random_states():
     for _ in range(200):
         r, v = rng.normal(size=3), rng.normal(size=3)
         a = np.array(thrust_feedback(*r, *v, p))
-        assert abs(a @ r) <= 1e-13 * np.linalg.norm(a) * np.linalg.norm(r)
+        assert abs(a @ r) <= 2e-15 * np.linalg.norm(a) * np.linalg.norm(r)   # measured 1.8e-16
         # and it lies in the (b1, b3) plane with the law's components
         L, psi, phi = along_track.angles_from_vector(r)
         C = along_track.dcm(psi, phi)
         phi_rate = (C[2] @ v) / L        # d(phi)/dtau = (b3 . r') / L
-        assert np.allclose(C @ a, [p[10] * psi, 0.0, -p[11] * phi_rate], atol=1e-12)
+        np.testing.assert_allclose(C @ a, [p[10] * psi, 0.0, -p[11] * phi_rate], rtol=0,
+                                   atol=1e-13)                   # measured 7e-15
 
 
 @pytest.fixture(scope="module")
@@ -117,19 +116,24 @@ def test_simulation_thrusts_and_convergence(fig57, table51):
     assert ds.F1.attrs["units"] == "N" and ds.F3.attrs["units"] == "N"
     t = ds.time.values
     last = t >= t[-1] - 86400
+    # last day, measured: |dL| 4.5e-5 (linear), 6.2e-5 m (nonlinear); psi 1.6e-6,
+    # 2.2e-6; phi 4.6e-6, 5.6e-6 rad (from 0.5 m, 0.1 rad, 0.1 rad)
     for model in ("linear", "nonlinear"):
         m = ds.sel(model=model)
-        assert np.abs(m.dL.values[last]).max() < 1e-3
-        assert np.abs(m.psi.values[last]).max() < 1e-4
-        assert np.abs(m.phi.values[last]).max() < 1e-4
-    # Eq. 5.14 at t = 0: F1 = mu_red L_ref K1 Omega^2 psi(0), micro-newtons (Sec. 5.5)
+        assert np.abs(m.dL.values[last]).max() < 5e-4
+        assert np.abs(m.psi.values[last]).max() < 5e-5
+        assert np.abs(m.phi.values[last]).max() < 5e-5
+    # Eq. 5.14 at t = 0: F1 = mu_red L_ref K1 Omega^2 psi(0), micro-newtons (Sec. 5.5);
+    # the nonlinear law evaluated on the exact initial geometry (measured 4e-16)
     F1_0 = 75.0 * 25.0 * 6.0 * OMEGA**2 * 0.1
-    assert float(ds.F1.sel(model="linear")[0]) == pytest.approx(F1_0, rel=1e-12)
-    assert float(ds.F1.sel(model="nonlinear")[0]) == pytest.approx(F1_0, rel=1e-3)
-    assert float(np.abs(ds.F1).max()) < 1e-4
-    # charges of order micro-coulomb, converging to Q_ref = 0 (Fig. 5.7b)
-    assert 1e-8 < float(np.abs(ds.q1).max()) < 1e-5
-    assert float(np.abs(ds.q1.sel(model="nonlinear")[-1])) < 1e-8
+    assert float(ds.F1.sel(model="linear")[0]) == pytest.approx(F1_0, rel=1e-14)
+    assert float(ds.F1.sel(model="nonlinear")[0]) == pytest.approx(F1_0, rel=1e-14)
+    # and it is the largest thrust of the run (6.0 uN)
+    assert float(np.abs(ds.F1).max()) == pytest.approx(F1_0, rel=1e-14)
+    # charges of order 0.1 micro-coulomb (measured 0.42-0.43 uC), converging to
+    # Q_ref = 0 (Fig. 5.7b; measured 1.6e-10 C at the end)
+    assert 1e-7 < float(np.abs(ds.q1).max()) < 1e-6
+    assert float(np.abs(ds.q1.sel(model="nonlinear")[-1])) < 2e-9
 
 
 def test_simulated_thrust_orthogonal_to_line_of_sight(table51):
@@ -139,7 +143,8 @@ def test_simulated_thrust_orthogonal_to_line_of_sight(table51):
     a = np.array([thrust_feedback(*r[k], *rd[k], problem.p) for k in range(len(r))])
     cos = np.abs((a * r).sum(1)) / (np.linalg.norm(a, axis=1) * np.linalg.norm(r, axis=1)
                                     + 1e-300)
-    assert cos.max() < 1e-12        # 90 deg to the line of sight: no plume impingement
+    # 90 deg to the line of sight: no plume impingement (measured 3e-17)
+    assert cos.max() < 1e-15
 
 
 def test_linear_matches_nonlinear_quadratically(table51):
@@ -151,8 +156,8 @@ def test_linear_matches_nonlinear_quadratically(table51):
         err = max(float(np.abs(ds[v].sel(model="nonlinear") - ds[v].sel(model="linear")).max())
                   / scale for v, scale in (("dL", 0.5), ("psi", 0.1), ("phi", 0.1)))
         errs.append(err)
-        assert err < 0.05 * eps
-    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.15)
+        assert err < 0.02 * eps                    # measured 0.0056 eps, 0.0028 eps
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.005)     # measured 4.0024
 
 
 def test_char_poly_is_eq_512_and_516():
@@ -254,6 +259,6 @@ def test_analyze_json(run_cli):
     assert d["configuration"] == "along-track" and d["Q_ref"] == 0.0 and d["hurwitz"]
     assert set(d["gains"]) == {"C1", "C2", "K1", "K2"}
     C2 = d["gains"]["C2"]
-    assert d["char_poly"] == pytest.approx([1, C2, 9.97, 3 * C2, 8.91], rel=1e-12)
-    assert d["decoupled"]["phi"]["char_poly"] == pytest.approx([1, 2, 1])
+    assert d["char_poly"] == pytest.approx([1, C2, 9.97, 3 * C2, 8.91], rel=1e-14)
+    assert d["decoupled"]["phi"]["char_poly"] == pytest.approx([1, 2, 1], rel=1e-15)
     assert "srp_offsets" not in d

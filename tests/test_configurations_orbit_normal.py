@@ -17,7 +17,9 @@ from coulomb_tether.scenario import Scenario
 from coulomb_tether.stability.polynomials import char_poly, char_poly_symbolic
 from coulomb_tether.stability.routh import first_column, hurwitz
 
-from _configuration_checks import input_jacobian, spherical_rhs, state_jacobian
+from _configuration_checks import (assert_jacobian_close, assert_unit_vector_derivatives,
+                                   input_jacobian, reference_residual,
+                                   spherical_rhs, state_jacobian, tidal_allowance)
 
 OMEGA = constants.OMEGA_GEO
 
@@ -33,7 +35,8 @@ def test_registered():
 
 def test_q_ref_table_52():
     # Table 5.2 (unit C^2 per ERRATA): 6.9304e-13 C^2 = 0.69304 uC^2
-    assert orbit_normal.q_ref(150.0, 150.0, 25.0, OMEGA) == pytest.approx(6.9304e-13, rel=1e-5)
+    # five significant digits: half a unit of the last is 5e-18 C^2 (measured 4.7e-18)
+    assert orbit_normal.q_ref(150.0, 150.0, 25.0, OMEGA) == pytest.approx(6.9304e-13, abs=5e-18)
 
 
 @pytest.mark.parametrize("m1, m2, L", [(100.0, 400.0, 25.0), (10.0, 1000.0, 40.0)])
@@ -56,21 +59,16 @@ def test_kinematics_round_trip():
     for _ in range(50):
         L, theta, phi = rng.uniform(1, 50), rng.uniform(-3, 3), rng.uniform(-1.5, 1.5)
         r, _ = cartesian_from_spherical(orbit_normal, np.array([L, theta, phi]), np.zeros(3))
-        assert np.allclose(orbit_normal.angles_from_vector(r), (L, theta, phi), atol=1e-12)
+        # measured: 7e-15 on L up to 50 m
+        np.testing.assert_allclose(orbit_normal.angles_from_vector(r), (L, theta, phi),
+                                   rtol=1e-13, atol=1e-13)
         C = orbit_normal.dcm(theta, phi)           # [BO] = R1(phi) R2(theta)
-        assert np.allclose(C @ r, [0, 0, L], atol=1e-12)
-        assert np.allclose(C @ C.T, np.eye(3), atol=1e-14)
+        np.testing.assert_allclose(C @ r, [0, 0, L], rtol=0, atol=1e-13)
+        np.testing.assert_allclose(C @ C.T, np.eye(3), rtol=0, atol=1e-14)
 
 
 def test_unit_vector_derivatives_by_finite_differences():
-    th, phi, h = -0.4, 0.25, 1e-5
-    d = lambda i, a, b: orbit_normal.unit_vector_derivatives(a, b)[i]  # noqa: E731
-    u, ua, ub, uaa, uab, ubb = orbit_normal.unit_vector_derivatives(th, phi)
-    assert np.allclose(ua, (d(0, th + h, phi) - d(0, th - h, phi)) / (2 * h), atol=1e-9)
-    assert np.allclose(ub, (d(0, th, phi + h) - d(0, th, phi - h)) / (2 * h), atol=1e-9)
-    assert np.allclose(uaa, (d(1, th + h, phi) - d(1, th - h, phi)) / (2 * h), atol=1e-9)
-    assert np.allclose(uab, (d(1, th, phi + h) - d(1, th, phi - h)) / (2 * h), atol=1e-9)
-    assert np.allclose(ubb, (d(2, th, phi + h) - d(2, th, phi - h)) / (2 * h), atol=1e-9)
+    assert_unit_vector_derivatives(orbit_normal, -0.4, 0.25)
 
 
 @pytest.mark.parametrize("masses", [(150.0, 150.0), (100.0, 400.0)])
@@ -81,17 +79,19 @@ def test_linear_A_and_B_are_jacobians_of_nonlinear(table52, masses, cw_limit):
                            "control.K1": 3.0, "control.K3": 2.0})
     problem = build(scn)
     if cw_limit:
-        problem.p[0] = 1e10
+        problem.p[0] = 1e14
     lin = problem.config.linear_model(problem.l0, problem.gains)
-    tol = 1e-6 if cw_limit else 1e-4
-    J = state_jacobian(problem)
-    assert np.allclose(J, lin.A, atol=tol * np.abs(lin.A).max(), rtol=0)
+    tidal = tidal_allowance(problem)
+    assert_jacobian_close(state_jacobian(problem), lin.A, problem, tidal)
     B, p_open = input_jacobian(problem)
-    assert np.allclose(B, lin.B, atol=tol, rtol=0)
-    J0 = state_jacobian(problem, p_open)
-    assert np.allclose(J0, lin.A0, atol=tol * np.abs(lin.A0).max(), rtol=0)
-    # Q_ref of Eq. 5.6 balances the reference (up to the O(L/R) tidal terms)
-    assert np.abs(spherical_rhs(problem, np.zeros(6))).max() < (1e-10 if cw_limit else 1e-5)
+    # inputs in m/tau^2: divided by L0 like the states
+    assert_jacobian_close(B, lin.B, problem, tidal,
+                          cols=np.full(len(lin.inputs), problem.l0))
+    assert_jacobian_close(state_jacobian(problem, p_open), lin.A0, problem, tidal)
+    # the reference is an equilibrium up to the tidal imbalance of the exact two-body
+    # law (unequal masses: 5.3e-7 rad/tau^2 at GEO); round-off measured 2.5e-15
+    np.testing.assert_allclose(spherical_rhs(problem, np.zeros(6)),
+                               reference_residual(problem), rtol=0, atol=1e-13)
 
 
 def test_thrust_is_orthogonal_to_line_of_sight_random_states(table52):
@@ -100,12 +100,13 @@ def test_thrust_is_orthogonal_to_line_of_sight_random_states(table52):
     for _ in range(200):
         r, v = rng.normal(size=3), rng.normal(size=3)
         a = np.array(thrust_feedback(*r, *v, p))
-        assert abs(a @ r) <= 1e-13 * np.linalg.norm(a) * np.linalg.norm(r)
+        assert abs(a @ r) <= 2e-15 * np.linalg.norm(a) * np.linalg.norm(r)   # measured 1.8e-16
         L, theta, phi = orbit_normal.angles_from_vector(r)
         C = orbit_normal.dcm(theta, phi)
         phi_rate = -(C[1] @ v) / L          # d(phi)/dtau = -(b2 . r') / L
         K1, K2, K3 = p[10:13]
-        assert np.allclose(C @ a, [-K2 * theta, K1 * phi + K3 * phi_rate, 0.0], atol=1e-12)
+        np.testing.assert_allclose(C @ a, [-K2 * theta, K1 * phi + K3 * phi_rate, 0.0],
+                                   rtol=0, atol=1e-13)           # measured 4e-15
 
 
 @pytest.fixture(scope="module")
@@ -119,17 +120,22 @@ def test_simulation_thrusts_and_convergence(fig58):
     t = ds.time.values
     last = t >= t[-1] - 86400
     lin, nl = ds.sel(model="linear"), ds.sel(model="nonlinear")
-    assert np.abs(lin.dL.values[last]).max() < 1e-4
+    # last day, measured: |dL| 3.8e-9 m linear (dL decoupled, Eq. 5.24), 5.7e-4 m
+    # nonlinear (driven by the angles at second order)
+    assert np.abs(lin.dL.values[last]).max() < 1e-7
     assert np.abs(nl.dL.values[last]).max() < 2e-3
     for angle in ("theta", "phi"):
-        # slowest pole -0.228 Omega: a factor e^(-4.3) in 3 days
+        # slowest pole -0.228 Omega: a factor e^(-4.3) in 3 days; measured 1.5e-3-3.5e-3
         assert np.abs(ds[angle].values[:, last]).max() < 5e-3
-    # Eq. 5.25 at t = 0: |F1| = mu_red L_ref K2 Omega^2 theta(0)
+    # Eq. 5.25 at t = 0: |F1| = mu_red L_ref K2 Omega^2 theta(0); the nonlinear law on
+    # the exact initial geometry gives the same value (measured 2e-16)
     F1_0 = 75.0 * 25.0 * 5.0 * OMEGA**2 * 0.06
-    assert float(lin.F1[0]) == pytest.approx(-F1_0, rel=1e-12)     # craft 1 along -b1
-    assert float(nl.F1[0]) == pytest.approx(-F1_0, rel=1e-3)
-    # charge about q_ref = sqrt(Q_ref) = 0.8325 uC, same sign on both craft (Fig. 5.8b)
-    assert float(nl.q1[-1]) == pytest.approx(np.sqrt(6.9304e-13), rel=1e-3)
+    assert float(lin.F1[0]) == pytest.approx(-F1_0, rel=1e-14)     # craft 1 along -b1
+    assert float(nl.F1[0]) == pytest.approx(-F1_0, rel=1e-14)
+    # charge about q_ref = sqrt(Q_ref) = 0.8325 uC, same sign on both craft (Fig. 5.8b);
+    # Q = Q_ref + C2~ dL' feedback: measured 3e-6 below at the end
+    q_ref = np.sqrt(orbit_normal.q_ref(150.0, 150.0, 25.0, OMEGA))
+    assert float(nl.q1[-1]) == pytest.approx(q_ref, rel=3e-5)
     assert np.all(ds.q1 * ds.q2 > 0)
 
 
@@ -140,7 +146,7 @@ def test_simulated_thrust_orthogonal_to_line_of_sight(table52):
     a = np.array([thrust_feedback(*r[k], *rd[k], problem.p) for k in range(len(r))])
     cos = np.abs((a * r).sum(1)) / (np.linalg.norm(a, axis=1) * np.linalg.norm(r, axis=1)
                                     + 1e-300)
-    assert cos.max() < 1e-12
+    assert cos.max() < 1e-15        # measured 2.3e-17
 
 
 def test_linear_matches_nonlinear_quadratically(table52):
@@ -152,8 +158,8 @@ def test_linear_matches_nonlinear_quadratically(table52):
         err = max(float(np.abs(ds[v].sel(model="nonlinear") - ds[v].sel(model="linear")).max())
                   / scale for v, scale in (("dL", 0.5), ("theta", 0.06), ("phi", 0.04)))
         errs.append(err)
-        assert err < 0.05 * eps
-    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.15)
+        assert err < 0.03 * eps                    # measured 0.0031 eps, 0.0016 eps
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.005)     # measured 4.0030
 
 
 def test_char_poly_is_eq_528_as_corrected():
@@ -194,7 +200,7 @@ def test_without_rate_feedback_only_marginal():
         for k2 in np.linspace(4.5, 10, 12):
             r = np.roots(char_poly(orbit_normal, 25.0, {"C1": 0.0, "C2": 1.0, "K1": k1,
                                                        "K2": k2, "K3": 0.0}))
-            assert np.abs(r.real).max() < 1e-6
+            assert np.abs(r.real).max() < 5e-14      # measured 6.7e-16: marginal
 
 
 @pytest.mark.parametrize("changes, key", [({"control.n1": 2.0}, "control.n1"),
@@ -228,9 +234,9 @@ def test_analyze_json(run_cli):
     assert code == 0
     d = json.loads(out)
     assert d["configuration"] == "orbit-normal" and d["hurwitz"]
-    assert d["Q_ref"] == pytest.approx(6.9304e-13, rel=1e-5)
+    assert d["Q_ref"] == orbit_normal.q_ref(150.0, 150.0, 25.0, OMEGA)
     assert set(d["gains"]) == {"C1", "C2", "K1", "K2", "K3"}
     K3 = d["gains"]["K3"]
     # the coupled (phi, theta) quartic of Eq. 5.28; dL decoupled under its own key
-    assert d["char_poly"] == pytest.approx([1, K3, 6.7, K3, 1.7], rel=1e-12)
-    assert d["decoupled"]["dL"]["char_poly"] == pytest.approx([1, 2 * np.sqrt(3), 3])
+    assert d["char_poly"] == pytest.approx([1, K3, 6.7, K3, 1.7], rel=1e-14)
+    assert d["decoupled"]["dL"]["char_poly"] == pytest.approx([1, 2 * np.sqrt(3), 3], rel=1e-15)

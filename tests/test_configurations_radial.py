@@ -8,13 +8,14 @@ from coulomb_tether.configurations import along_track, orbit_normal, radial
 from coulomb_tether.configurations.base import cartesian_from_spherical
 from coulomb_tether.dynamics.problem import build
 
-from _configuration_checks import spherical_rhs, state_jacobian
+from _configuration_checks import (assert_jacobian_close, reference_residual, spherical_rhs,
+                                   state_jacobian, tidal_allowance)
 
 OMEGA = constants.OMEGA_GEO
 
 
 def test_q_ref_table_41():
-    # Table 4.1: -2.07911 uC^2
+    # Table 4.1: -2.07911 uC^2 (five decimals: half a unit of the last digit)
     assert radial.q_ref(150.0, 150.0, 25.0, OMEGA) * 1e12 == pytest.approx(-2.07911, abs=5e-6)
 
 
@@ -44,11 +45,11 @@ def test_q_ref_exact_is_an_equilibrium_of_each_craft():
     # from craft 1: w^2 = (mu/r1^2 - kc Q / (m1 L^2)) / r1 ; same w from craft 2
     w1 = (mu / r1**2 - kc * Q / (m1 * L**2)) / r1
     w2 = (mu / r2**2 + kc * Q / (m2 * L**2)) / r2
-    assert w1 == pytest.approx(w2, rel=1e-13)
+    assert w1 == pytest.approx(w2, rel=1e-14)        # measured 2e-16
     lin = radial.q_ref(m1, m2, L, OMEGA)
-    # unequal masses: the correction is first order in L/R
-    assert abs(Q / lin - 1) < 10 * L / R
-    assert Q != lin
+    # unequal masses: the correction is first order in L/R, -(m2 - m1)/M L/R from the
+    # tidal term 3 (m2 - m1)/M L^2/R (measured to 8e-7 relative, i.e. O(L/R))
+    assert Q / lin - 1 == pytest.approx(-(m2 - m1) / (m1 + m2) * L / R, rel=1e-5)
 
 
 def test_kinematics_round_trip():
@@ -57,9 +58,10 @@ def test_kinematics_round_trip():
         L, psi, theta = rng.uniform(1, 50), rng.uniform(-3, 3), rng.uniform(-1.5, 1.5)
         r, _ = cartesian_from_spherical(radial, np.array([L, psi, theta]), np.zeros(3))
         back = radial.angles_from_vector(r)
-        assert np.allclose(back, (L, psi, theta), rtol=1e-13, atol=1e-13)
+        # measured: 7e-15 on L up to 50 m
+        np.testing.assert_allclose(back, (L, psi, theta), rtol=1e-13, atol=1e-13)
         # the DCM of Eq. 4.9 maps r onto b1
-        assert np.allclose(radial.dcm(psi, theta) @ r, [L, 0, 0], atol=1e-12)
+        np.testing.assert_allclose(radial.dcm(psi, theta) @ r, [L, 0, 0], rtol=0, atol=1e-13)
 
 
 @pytest.mark.parametrize("masses", [(150.0, 150.0), (100.0, 400.0)])
@@ -67,16 +69,13 @@ def test_kinematics_round_trip():
 def test_linear_A_is_jacobian_of_nonlinear(table41, masses, cw_limit):
     scn = table41.replace({"craft.mass": list(masses), "control.C1": 11.0, "control.C2": 2.5})
     problem = build(scn)
-    if cw_limit:  # chief radius -> infinity: gravity exactly linear (CW)
-        problem.p[0] = 1e10
+    if cw_limit:  # chief radius -> infinity: gravity linear in the offsets (CW)
+        problem.p[0] = 1e14
     A = problem.config.linear_model(problem.l0, problem.gains).A
-    x0 = np.zeros(6)
-    J = state_jacobian(problem)
-    tol = 1e-6 if cw_limit else 1e-4
-    assert np.allclose(J, A, atol=tol * np.abs(A).max(), rtol=0)
-    # at the reference Q_ref balances gravity up to the second-order tidal term
-    # 3 (m2 - m1)/M x^2 / R, which vanishes for equal masses and in the CW limit
-    m1, m2 = masses
-    x1 = m2 / (m1 + m2)
-    tidal = 3 * abs(m2 - m1) / (m1 + m2) * x1**2 / problem.p[0] * problem.l0 * 2
-    assert np.abs(spherical_rhs(problem, x0)).max() <= max(tidal, 1e-10)
+    # entry by entry; at GEO unequal masses add the O(L/R) tidal terms the Hill model drops
+    assert_jacobian_close(state_jacobian(problem), A, problem, tidal_allowance(problem))
+    # at the reference Q_ref balances gravity up to the tidal imbalance of the exact
+    # two-body law (-3 (m2 - m1)/M L^2/R in dL'' at second order; equal masses leave the
+    # third order L^3/R^2 = 8.8e-12 m/tau^2); round-off measured 1.5e-14
+    np.testing.assert_allclose(spherical_rhs(problem, np.zeros(6)),
+                               reference_residual(problem), rtol=0, atol=1e-13)

@@ -25,19 +25,23 @@ def test_numeric_char_poly_is_eq_444():
     for _ in range(20):
         C1, C2, L = rng.uniform(0, 30), rng.uniform(-5, 10), rng.uniform(1, 100)
         c = char_poly(radial, L, {"C1": C1, "C2": C2})
-        assert np.allclose(c, [1, C2, C1 - 2, 3 * C2, 3 * (C1 - 9)], rtol=1e-12, atol=1e-12)
+        # measured: 1.5e-15 relative
+        np.testing.assert_allclose(c, [1, C2, C1 - 2, 3 * C2, 3 * (C1 - 9)], rtol=1e-13,
+                                   atol=1e-13)
 
 
 def test_decoupled_theta_mode():
-    assert np.allclose(char_poly(radial, 25.0, {"C1": 12.0, "C2": 3.0}, block="theta"),
-                       [1, 0, 4])
+    # theta'' = -4 theta (Eq. 4.43a) whatever the gains; measured exact
+    np.testing.assert_allclose(char_poly(radial, 25.0, {"C1": 12.0, "C2": 3.0}, block="theta"),
+                               [1, 0, 4], rtol=0, atol=1e-14)
 
 
 def test_faddeev_leverrier_matches_numpy_poly():
     rng = np.random.default_rng(5)
     for n in (2, 4, 6):
         A = rng.normal(size=(n, n))
-        assert np.allclose(faddeev_leverrier(A), np.poly(A), rtol=1e-10, atol=1e-10)
+        # measured: 3.2e-14 on coefficients up to 8 (n = 6)
+        np.testing.assert_allclose(faddeev_leverrier(A), np.poly(A), rtol=1e-12, atol=1e-12)
 
 
 def test_routh_conditions_eq_445():
@@ -59,16 +63,17 @@ def test_routh_conditions_eq_445():
 
 def test_routh_verdict_agrees_with_eigenvalues_random_gains():
     rng = np.random.default_rng(42)
-    agree = 0
+    verdicts = []
     for _ in range(400):
         g = {"C1": rng.uniform(-10, 40), "C2": rng.uniform(-10, 15)}
         c = char_poly(radial, 25.0, g)
         by_eig = bool(np.all(np.linalg.eigvals(radial.linear_model(25.0, g).block(
             (0, 1, 2, 3))).real < 0))
-        assert hurwitz(c) == by_eig
-        assert hurwitz(c) == (g["C1"] > 9 and g["C2"] > 0)
-        agree += 1
-    assert agree == 400
+        assert hurwitz(c) == by_eig == (g["C1"] > 9 and g["C2"] > 0), g
+        verdicts.append(by_eig)
+    # the sample must exercise both verdicts, or the comparison proves nothing:
+    # P(C1 > 9 and C2 > 0) = 31/50 * 15/25 = 0.37
+    assert 100 < sum(verdicts) < 200
 
 
 def test_routh_general_polynomials():
@@ -98,9 +103,11 @@ def test_root_locus_fig_44():
         assert np.all(ds["real"].values < 0)           # stable throughout n > 9
         # at n -> 9 (C1~ = 9, C2~ = 0) Eq. 4.44 is l^2 (l^2 + 7): roots 0, 0, +-i sqrt(7)
         r0 = ds["real"].values[0] + 1j * ds["imag"].values[0]
-        assert np.min(np.abs(r0 - 1j * np.sqrt(7))) < 0.05
-        assert np.sort(np.abs(r0))[1] < 0.05
+        # n = 9.001 is 1e-3 from that point (C2~ = alpha sqrt(n - 9) = 0.06-0.07):
+        # measured 0.018-0.021 from +i sqrt(7), 0.021 from 0
+        assert np.min(np.abs(r0 - 1j * np.sqrt(7))) < 0.03
+        assert np.sort(np.abs(r0))[1] < 0.03
 
 
 def test_gain_design_eq_446_447():
-    assert radial.design_gains(12, 2.28) == pytest.approx((12.0, 2.28 * np.sqrt(3)))
+    assert radial.design_gains(12, 2.28) == pytest.approx((12.0, 2.28 * np.sqrt(3)), rel=1e-15)
