@@ -20,31 +20,47 @@ def half_day(table41):
     return problem, y_ref, err
 
 
+@pytest.fixture(scope="module")
+def three_days(table41):
+    # W1 of the benchmarks: Table 4.1, 3 days, 2001 samples (reference: about 5 s)
+    problem = build(table41)
+    y_ref, _ = propagate_reference(problem)
+    return problem, observe_nonlinear(problem, y_ref.astype(float))
+
+
 def test_reference_is_self_consistent(half_day):
     problem, y_ref, err = half_day
-    assert err < 1e-17
+    assert err < 1e-18                     # step error estimate; measured 5.4e-20
     y2, _ = propagate_reference(problem, substeps=2)
-    assert np.abs((y_ref - y2).astype(float)).max() < 1e-14
+    # half the step: measured 2.0e-17 (units of L0)
+    assert np.abs((y_ref - y2).astype(float)).max() < 1e-15
 
 
 def test_engine_meets_accuracy_bar_against_reference(half_day):
     problem, y_ref, _ = half_day
     ref = observe_nonlinear(problem, y_ref.astype(float))
     got = observe_nonlinear(problem, propagate(problem))
-    assert np.abs(got["L"] - ref["L"]).max() <= 1e-10            # m (issue 3, W1 bar)
+    # the W1 accuracy bar; measured 2.8e-11 m, 1.0e-12 and 4.5e-13 rad
+    assert np.abs(got["L"] - ref["L"]).max() <= 1e-10            # m
     for angle in ("psi", "theta"):
         assert np.abs(got[angle] - ref[angle]).max() <= 1e-11    # rad
 
 
-def test_cowell_form_is_limited_by_double_precision(half_day):
-    problem, y_ref, _ = half_day
-    ref = observe_nonlinear(problem, y_ref.astype(float))
+def test_cowell_form_is_limited_by_double_precision(three_days):
+    # README: over W1 at the default tolerance the Encke form is three orders more
+    # accurate than the Cowell form in L and psi, 2.5 orders in theta. Measured
+    # (3 days): L 2.9e-11 m vs 4.3e-8 m (3.17 orders), psi 1.0e-12 vs 1.8e-9 rad
+    # (3.25), theta 4.9e-13 vs 3.1e-10 rad (2.80); half a day gives 3.12, 3.22, 2.60
+    problem, ref = three_days
     rel = observe_nonlinear(problem, propagate(problem))
     ine = observe_nonlinear(problem, propagate(problem, dynamics="inertial"))
-    err_rel = np.abs(rel["L"] - ref["L"]).max()
-    err_ine = np.abs(ine["L"] - ref["L"]).max()
-    # both agree to the inertial form's precision; the Encke form is far more accurate
-    assert err_ine < 1e-6 and err_rel < err_ine / 30
+    err = {v: (np.abs(rel[v] - ref[v]).max(), np.abs(ine[v] - ref[v]).max())
+           for v in ("L", "psi", "theta")}
+    assert err["L"][1] < 1e-7            # Cowell: the 7.5e-9 m spacing of doubles at GEO
+    assert err["L"][0] <= 1e-10          # Encke: the W1 bar over the whole 3 days
+    assert err["L"][1] / err["L"][0] >= 1e3
+    assert err["psi"][1] / err["psi"][0] >= 1e3
+    assert err["theta"][1] / err["theta"][0] >= 10**2.5
 
 
 def test_error_decreases_with_tolerance(half_day):
@@ -52,7 +68,9 @@ def test_error_decreases_with_tolerance(half_day):
     ref = observe_nonlinear(problem, y_ref.astype(float))
     errs = [np.abs(observe_nonlinear(problem, propagate(problem, rtol=r, atol=r / 100))["L"]
                    - ref["L"]).max() for r in (1e-8, 1e-10, 1e-12)]
-    assert errs[0] > errs[1] > errs[2]
+    # each factor 100 in tolerance buys more than a factor 10 (measured 27 and 160:
+    # 2.6e-8, 9.6e-10, 6.0e-12 m)
+    assert errs[0] > 10 * errs[1] > 100 * errs[2]
 
 
 def test_engine_reports_step_budget(table41):
@@ -83,6 +101,7 @@ def test_dense_output_matches_stepping_to_samples(table41):
         from dataclasses import replace
 
         sub = replace(problem, tau=np.array([0.0, problem.tau[k]]))
+        # the interpolant's error, well below the step error (measured 3.6e-13)
         assert np.allclose(propagate(sub)[-1], dense[k], rtol=0, atol=1e-11)
 
 
@@ -95,7 +114,7 @@ def test_compiled_angles_equal_configuration_kinematics(name, code):
     rng = np.random.default_rng(code)
     for r in rng.normal(size=(200, 3)):
         _, a1, a2 = config.angles_from_vector(r)
-        assert angles(float(code), *r) == pytest.approx((a1, a2), abs=1e-15)
+        assert angles(float(code), *r) == pytest.approx((a1, a2), rel=0, abs=2e-15)  # 4.4e-16
 
 
 def test_heyoka_engine_falls_back_with_clear_message(table41, monkeypatch):
@@ -125,5 +144,6 @@ def test_compiled_body_axes_equal_configuration_dcm(name, code):
     config = get_configuration(name)
     rng = np.random.default_rng(10 + code)
     for a1, a2 in rng.uniform(-1.5, 1.5, size=(50, 2)):
-        assert np.allclose(np.reshape(body_axes(float(code), a1, a2), (3, 3)),
-                           config.dcm(a1, a2), atol=1e-15)
+        # the same expressions in the same order: bit for bit (measured)
+        np.testing.assert_array_equal(np.reshape(body_axes(float(code), a1, a2), (3, 3)),
+                                      config.dcm(a1, a2))
