@@ -1,9 +1,10 @@
-"""Ensembles: parallel == serial bit for bit, equal to single runs, bounded memory."""
+"""Ensembles: parallel == serial bit for bit, equal to single runs bit for bit, bounded memory."""
 
 import numpy as np
 import pytest
 
 from coulomb_tether import ScenarioError, simulate, simulate_ensemble
+from coulomb_tether.errors import CollisionError
 
 
 @pytest.fixture(scope="module")
@@ -31,10 +32,9 @@ def test_ensemble_member_equals_single_run(short, inputs):
     for k in (0, 13):
         one = simulate(short.replace({key: float(v[k]) for key, v in inputs.items()}),
                        model="nonlinear")
+        # README: every run gets exactly the bits of its single simulate run
         for var in ("L", "dL", "psi", "theta", "Q", "q1", "q2", "cm_offset"):
-            ref = one[var].values      # same engine; observables rounded differently
-            assert np.allclose(ens[var].values[k], ref, rtol=1e-12,
-                               atol=1e-12 * np.abs(ref).max()), var
+            np.testing.assert_array_equal(ens[var].values[k], one[var].values, err_msg=var)
     assert (ens.status == 0).all() and (ens.message == "finished").all()
     assert np.array_equal(ens.initial_dL.values, inputs["initial.dL"])
     assert ens.L.dims == ("run", "time") and ens.L.attrs["units"] == "m"
@@ -45,9 +45,15 @@ def test_summary_reduction(short, inputs):
     summ = simulate_ensemble(short, inputs, reduce="summary", tail=0.2)
     assert summ.dL.dims == ("run", "stat")
     tail = full.time >= full.time[-1] * 0.8 - 1e-6
-    assert np.allclose(summ.dL.sel(stat="final"), full.dL.isel(time=-1))
-    assert np.allclose(summ.dL.sel(stat="max_abs_tail"),
-                       np.abs(full.dL.where(tail, drop=True)).max("time"))
+    assert tail.sum() == 61                     # the last 20 % of 301 samples
+    # the same reductions of the same bits (a maximum is exact; the RMS is summed in
+    # the same order by numpy, measured exact)
+    np.testing.assert_array_equal(summ.dL.sel(stat="final"), full.dL.isel(time=-1))
+    np.testing.assert_array_equal(summ.dL.sel(stat="max_abs_tail"),
+                                  np.abs(full.dL.where(tail, drop=True)).max("time"))
+    np.testing.assert_allclose(summ.dL.sel(stat="rms_tail"),
+                               np.sqrt((full.dL.where(tail, drop=True) ** 2).mean("time")),
+                               rtol=1e-15, atol=0)
 
 
 def test_memory_guard_and_bad_input(short):
@@ -66,7 +72,10 @@ def test_failures_are_recorded_not_raised(short):
     assert list(ens.status.values) == [0, 1, 0]
     assert ens.message.values[1] == "collision"
     t = float(ens.t_stop[1])
-    assert 15.0 < t < 40.0
+    # the single run's collision (tests/test_simulation_radial.py: 24.94 s for 12 h)
+    with pytest.raises(CollisionError) as info:
+        simulate(short.replace({"initial.dL_rate": -1.0}), model="nonlinear")
+    assert t == info.value.time
     assert np.isnan(ens.L.values[1][ens.time.values > t]).all()
     assert np.isfinite(ens.L.values[0]).all()
 
@@ -79,8 +88,8 @@ def test_thruster_configuration_ensemble_reports_thrusts():
     ens = simulate_ensemble(scn, {"initial.psi": [0.05, -0.02]})
     one = simulate(scn.replace({"initial.psi": -0.02}), model="nonlinear")
     for var in ("F1", "F3", "psi", "phi", "dL"):
-        ref = one[var].values
-        assert np.allclose(ens[var].values[1], ref, rtol=1e-12,
-                           atol=1e-12 * np.abs(ref).max()), var
+        np.testing.assert_array_equal(ens[var].values[1], one[var].values, err_msg=var)
     assert "F2" not in ens and ens.F1.attrs["units"] == "N"
-    assert np.abs(ens.F1.values).max() > 0
+    # Eq. 5.14 at t = 0 for the first run: F1 = mu_red L_ref K1 Omega^2 psi(0)
+    omega = scn.orbit.omega
+    assert float(ens.F1[0, 0]) == pytest.approx(75.0 * 25.0 * 6.0 * omega**2 * 0.05, rel=1e-14)

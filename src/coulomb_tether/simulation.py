@@ -124,14 +124,17 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
         Which models to run.
     engine : {"numba", "scipy", "heyoka"}
         Propagation engine of the nonlinear model (see
-        :func:`coulomb_tether.dynamics.propagate.propagate`).
+        :func:`coulomb_tether.dynamics.propagate.propagate`); ``"scipy"`` is an
+        independent integrator on the same compiled right-hand side.
     progress : callable, optional
         Called as ``progress(message)`` at each stage (the library prints nothing).
 
     Returns
     -------
     xarray.Dataset
-        The output schema of PRODUCT.md (``model`` dimension when both run).
+        Variables ``L``, ``dL``, ``L_ref`` (m), the configuration's angles (rad),
+        ``q1``, ``q2`` (C), ``Q`` (C^2), ``cm_offset`` (m), thrusts (N) where the
+        configuration has them; ``model`` dimension when both run.
 
     Raises
     ------

@@ -31,8 +31,10 @@ def register(sub):
     p.add_argument("--model", choices=("both", "linear", "nonlinear"), default="both",
                    help="which models to run (default: both)")
     p.add_argument("--engine", choices=("numba", "scipy", "heyoka"), default="numba",
-                   help="nonlinear propagation engine (default: numba DOP853; heyoka is "
-                   "optional and falls back to numba when missing)")
+                   help="nonlinear propagation engine (default: numba DOP853; scipy: "
+                   "solve_ivp on the same right-hand side, an independent integrator, not "
+                   "an independent model; heyoka is optional and falls back to numba when "
+                   "missing)")
     p.add_argument("--out", metavar="FILE.nc", help="write the dataset as NetCDF")
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the time histories")
     p.set_defaults(func=cmd_simulate)

@@ -24,8 +24,10 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
     problem : coulomb_tether.dynamics.problem.Problem
     engine : {"numba", "scipy", "heyoka"}
         ``"numba"``: the compiled DOP853 engine (:mod:`coulomb_tether.dynamics.engine`);
-        ``"scipy"``: :func:`scipy.integrate.solve_ivp` with the same method, kept as an
-        independent reference; ``"heyoka"``: the optional Taylor integrator
+        ``"scipy"``: :func:`scipy.integrate.solve_ivp` with the same method on the same
+        compiled right-hand side, an independent integrator (its own step control and
+        dense output) but not an independent model; ``"heyoka"``: the optional Taylor
+        integrator
         (:mod:`coulomb_tether.dynamics.taylor`), falling back to ``"numba"`` with a
         warning when heyoka is not installed.
     rtol, atol : float, optional
@@ -100,6 +102,9 @@ def raise_status(status, t_stop, contact_m):
 
 def propagate_scipy(problem, *, rtol=None, atol=None, dynamics=None, method="DOP853"):
     """Integrate ``problem`` with :func:`scipy.integrate.solve_ivp`.
+
+    It calls the engine's compiled right-hand side (:func:`.equations.rhs`), so it
+    checks the integrator (step control, dense output, event location), not the model.
 
     Parameters
     ----------
