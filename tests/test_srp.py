@@ -25,21 +25,22 @@ def _normal_accels():
 
 def test_acceleration_magnitude_and_direction():
     a = srp_acceleration(1.0, 150.0)
-    assert np.linalg.norm(a) == pytest.approx(1.3 * 1372.5398 / (150 * 2.997e8), rel=1e-14)
+    assert np.linalg.norm(a) == pytest.approx(1.3 * 1372.5398 / (150 * 2.997e8), rel=1e-15)
     s = sun_direction(EPS)
-    assert a @ s < 0 and np.allclose(np.cross(a, s), 0, atol=1e-22)   # away from the Sun
-    assert s[2] == pytest.approx(math.sin(EPS)) and s[2] > 0           # +orbit-normal side
+    # away from the Sun: |a x s| measured 5e-24 m/s^2 (|a| = 4e-8)
+    assert a @ s < 0 and np.allclose(np.cross(a, s), 0, rtol=0, atol=1e-22)
+    assert s[2] == pytest.approx(math.sin(EPS), rel=1e-15) and s[2] > 0   # +orbit-normal
     # inverse square in the Sun distance (AU)
     assert np.allclose(srp_acceleration(1.0, 150.0, distance=2.0), a / 4, rtol=1e-15)
 
 
-def test_engine_parameters_units(along_srp=None):
+def test_engine_parameters_units():
     scn = load_scenario("along-track-srp")
     p = build(scn).p
     a1z, a2z = _normal_accels()
     scale = OMEGA**2 * 25.0
-    assert p[15] == pytest.approx(a1z / scale, rel=1e-13)
-    assert p[18] == pytest.approx(a2z / scale, rel=1e-13)
+    assert p[15] == pytest.approx(a1z / scale, rel=1e-14)       # measured 2e-16
+    assert p[18] == pytest.approx(a2z / scale, rel=1e-14)
     # off by default
     assert not np.any(build(load_scenario("along-track-regulation")).p[13:19])
 
@@ -48,7 +49,7 @@ def test_offset_eq_537_along_track():
     off = srp_offsets(load_scenario("along-track-srp"))
     a1z, a2z = _normal_accels()
     eq537 = (a1z - a2z) / (25.0 * OMEGA**2)          # m1 = m2
-    assert off["phi"] == pytest.approx(eq537, rel=1e-12)
+    assert off["phi"] == pytest.approx(eq537, rel=1e-14)        # measured 4e-16
     assert round(off["phi"], 4) == -0.0255             # Sec. 5.4.3
     assert off["psi"] == 0.0 and off["dL"] == 0.0       # decoupled from the normal force
 
@@ -57,7 +58,7 @@ def test_offset_eq_538_orbit_normal():
     off = srp_offsets(load_scenario("orbit-normal-srp"))
     a1z, a2z = _normal_accels()
     eq538 = (150.0 * a1z - 150.0 * a2z) / (3 * 150.0 * OMEGA**2)
-    assert off["dL"] == pytest.approx(eq538, rel=1e-12)
+    assert off["dL"] == pytest.approx(eq538, rel=1e-14)
     assert round(off["dL"], 4) == -0.2125              # Sec. 5.4.3
     assert off["theta"] == 0.0 and off["phi"] == 0.0
 
@@ -69,32 +70,35 @@ def test_offsets_unequal_masses_follow_the_relative_acceleration():
     off = srp_offsets(scn)
     k = 1.3 * 1372.5398 / 2.997e8 * math.sin(EPS)
     a1z, a2z = -k * 1.0 / 100.0, -k * math.pi / 4 / 200.0
-    assert off["phi"] == pytest.approx((a1z - a2z) / (25.0 * OMEGA**2), rel=1e-12)
+    assert off["phi"] == pytest.approx((a1z - a2z) / (25.0 * OMEGA**2), rel=1e-14)
     eq537 = (100 / 200 * a1z - 200 / 100 * a2z) / (25.0 * OMEGA**2)
     assert abs(off["phi"] - eq537) > 0.1 * abs(off["phi"])
     # orbit-normal with the charge stiffness C1: dL = (a1z - a2z) / ((3 + C1~) Omega^2)
     scn = load_scenario("orbit-normal-srp").replace({"control.C1": 2.0})
     a1z, a2z = _normal_accels()
-    assert srp_offsets(scn)["dL"] == pytest.approx((a1z - a2z) / (5 * OMEGA**2), rel=1e-12)
+    assert srp_offsets(scn)["dL"] == pytest.approx((a1z - a2z) / (5 * OMEGA**2), rel=1e-14)
 
 
 def test_disturbance_input_matches_linear_model_structure():
     # a relative acceleration along the tether moves dL; across it, the angles
-    E = disturbance_input(along_track, 25.0)
-    states = along_track.states
-    assert E[states.index("dL'"), 1] == pytest.approx(1.0)
-    assert E[states.index("psi'"), 0] == pytest.approx(-1 / 25.0)
-    assert E[states.index("phi'"), 2] == pytest.approx(1 / 25.0)
-    E = disturbance_input(orbit_normal, 25.0)
-    states = orbit_normal.states
-    assert E[states.index("dL'"), 2] == pytest.approx(1.0)
-    assert E[states.index("theta'"), 0] == pytest.approx(1 / 25.0)
-    assert E[states.index("phi'"), 1] == pytest.approx(-1 / 25.0)
+    # (Hill x, y, z columns); every other entry zero
+    for config, entries in ((along_track, {("dL'", 1): 1.0, ("psi'", 0): -1 / 25.0,
+                                           ("phi'", 2): 1 / 25.0}),
+                            (orbit_normal, {("dL'", 2): 1.0, ("theta'", 0): 1 / 25.0,
+                                            ("phi'", 1): -1 / 25.0})):
+        expected = np.zeros((6, 3))
+        for (state, col), value in entries.items():
+            expected[config.states.index(state), col] = value
+        np.testing.assert_allclose(disturbance_input(config, 25.0), expected, rtol=1e-15,
+                                   atol=0)
 
 
-@pytest.mark.parametrize("name, var, quoted", [("along-track-srp", "phi", -0.0255),
-                                               ("orbit-normal-srp", "dL", -0.2125)])
-def test_analyze_json_and_simulated_offsets(run_cli, name, var, quoted):
+@pytest.mark.parametrize("name, var, quoted, lin_rel, nl_ratio", [
+    # linear daily mean vs the offset: measured 3.8e-5 and 2.4e-9 relative; nonlinear
+    # mean / offset: measured 0.9966 and 0.7015 (a regression pin, not a derivation)
+    ("along-track-srp", "phi", -0.0255, 1e-3, 1.0),
+    ("orbit-normal-srp", "dL", -0.2125, 1e-7, 0.70)])
+def test_analyze_json_and_simulated_offsets(run_cli, name, var, quoted, lin_rel, nl_ratio):
     code, out, _ = run_cli("analyze", name, "--json")
     assert code == 0
     d = json.loads(out)
@@ -104,17 +108,17 @@ def test_analyze_json_and_simulated_offsets(run_cli, name, var, quoted):
     lin = float(ds[var].sel(model="linear").where(last, drop=True).mean())
     nl = float(ds[var].sel(model="nonlinear").where(last, drop=True).mean())
     # the linear model, driven by the rotating disturbance, settles on the offset
-    assert lin == pytest.approx(d["srp_offsets"][var], rel=0.02)
+    assert lin == pytest.approx(d["srp_offsets"][var], rel=lin_rel)
     # the nonlinear mean is close (Sec. 5.4.3); second-order coupling with the angles
-    # shifts the orbit-normal dL mean by about 30 %
-    assert nl == pytest.approx(quoted, rel=0.4)
-    assert np.sign(nl) == np.sign(quoted)
+    # shifts the orbit-normal dL mean by 30 %
+    assert nl == pytest.approx(nl_ratio * d["srp_offsets"][var], rel=0.01)
 
 
 def test_srp_bounded_states():
     ds = simulate(load_scenario("along-track-srp"), model="nonlinear")
     last = ds.time >= float(ds.time[-1]) - 86400.0
-    # psi oscillates (Fig. 5.10a: within +-0.05 rad); dL stays small
+    # psi oscillates (Fig. 5.10a: within +-0.05 rad; measured 0.030); dL stays small
+    # (measured 0.030 m)
     assert float(np.abs(ds.psi.where(last, drop=True)).max()) < 0.05
     assert float(np.abs(ds.dL.where(last, drop=True)).max()) < 0.1
 
