@@ -137,7 +137,9 @@ def test_stopped_runs_free_their_lanes_without_touching_the_others(table41):
     assert list(np.flatnonzero(status == 1)) == colliding
     assert status[9] == 2 and (status[[k for k in range(RUNS)
                                        if k not in colliding + [9]]] == 0).all()
-    assert (t_stop[colliding] < problem.tau[-1]).all()
+    # closing at 1 m/s from about 25 m to r1 + r2 = 1 m (measured 24.43-24.44 s)
+    assert (t_stop[colliding] / problem.omega > 20.0).all()
+    assert (t_stop[colliding] / problem.omega < 30.0).all()
     # the step budget stops every lane at the same count
     out, status, t_stop, steps = _assert_runs_equal_singles(
         0, Y0[:LANES + 3], P[:LANES + 3], problem.tau, problem.rtol, problem.atol,
@@ -156,13 +158,15 @@ def test_blow_ups_and_degenerate_intervals():
         0, Y0, P[:3], problem.tau, problem.rtol, problem.atol, np.zeros(3))
     assert list(status) == [0, 2, 0] and t_stop[1] == problem.tau[0]
     n = 4
-    A = 50.0 * np.eye(n)                      # e^(50 t) overflows near t = 14.2
+    A = 50.0 * np.eye(n)                      # e^(50 t) overflows at ln(DBL_MAX)/50 = 14.196
     tau = np.linspace(0.0, 20.0, 11)
     Yl = np.ones((3, n))
     Pl = np.broadcast_to(linear_params(A), (3, 1 + n * n)).copy()
     _, status, t_stop, _ = _assert_runs_equal_singles(MODELS["linear"], Yl, Pl, tau,
                                                       1e-10, 1e-12, np.zeros(3))
-    assert (status == 2).all() and (t_stop > 13.0).all() and (t_stop < 14.5).all()
+    # the last finite state comes before the overflow, within a step (measured 14.043)
+    overflow = np.log(np.finfo(float).max) / 50.0
+    assert (status == 2).all() and (t_stop > 13.9).all() and (t_stop < overflow).all()
     out, status, t_stop, steps = _batch(0, Y0[[0, 2]], P[:2], np.zeros(3), problem.rtol,
                                         problem.atol, np.zeros(2))
     assert (status == 0).all() and (steps == 0).all()

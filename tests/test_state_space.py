@@ -31,10 +31,12 @@ def test_plant_closed_with_K_gives_the_model_poles(config, gains, inputs):
     model = config.linear_model(25.0, gains)
     # u = K y with y = x: python-control's positive feedback through a static gain
     loop = control.feedback(plant, control.ss([], [], [], model.K), sign=1)
-    assert np.allclose(_sorted(control.poles(loop)), _sorted(np.linalg.eigvals(model.A)),
-                       atol=1e-9)
+    # measured: equal to the last bit (the loop's A + B K is model.A)
+    np.testing.assert_allclose(_sorted(control.poles(loop)),
+                               _sorted(np.linalg.eigvals(model.A)), rtol=0, atol=1e-13)
     closed = state_space(config, 25.0, gains, closed_loop=True)
-    assert np.allclose(closed.A, model.A) and np.allclose(closed.B, model.B)
+    np.testing.assert_array_equal(closed.A, model.A)
+    np.testing.assert_array_equal(closed.B, model.B)
     # Tables 5.1 / 5.2: the hybrid loops are asymptotically stable; Table 4.1 leaves
     # the radial theta a free oscillator at 2 Omega (not controllable by the charge)
     poles = control.poles(closed)
@@ -53,12 +55,13 @@ def test_si_time_scaling(config, gains, inputs):
     si = state_space(config, 25.0, gains, closed_loop=True, omega=w)
     # det(sI - A_SI) has the coefficients c_k Omega^k of the nondimensional one
     c_nd, c_si = np.poly(nd.A), np.poly(si.A)
-    assert np.allclose(c_si, c_nd * w ** np.arange(7), rtol=1e-9, atol=0)
+    # measured: 1.7e-15 relative
+    np.testing.assert_allclose(c_si, c_nd * w ** np.arange(7), rtol=1e-13, atol=0)
     assert all(s.endswith("_dot") or "_" not in s for s in si.state_labels)
     # a charge input u_Q (m/s^2 in SI) accelerates dL one to one
     i = si.state_labels.index("dL_dot")
-    assert si.B[i, 0] == pytest.approx(1.0)
+    assert si.B[i, 0] == 1.0
     # DC gain from u_Q to dL: 1/(stiffness) in s^2 units (nondimensional / omega^2)
     j = si.output_labels.index("dL")
-    assert np.isclose(control.dcgain(si)[j, 0] * w**2, control.dcgain(nd)[j, 0],
-                      rtol=1e-8)
+    assert control.dcgain(si)[j, 0] * w**2 == pytest.approx(control.dcgain(nd)[j, 0],
+                                                           rel=1e-14)   # measured 2e-16
