@@ -65,14 +65,14 @@ def test_midpoint_mesh_follows_spec():
     p_ref, dq_ref = reference_mesh(2.0, 1.0, 10.0)
     np.testing.assert_allclose(m.positions(), p_ref, atol=1e-15)
     np.testing.assert_allclose(m.element_charges(), dq_ref, rtol=1e-14)
-    assert np.degrees(m.psi[0]) == pytest.approx(-85.0)
-    assert np.degrees(m.theta[-1]) == pytest.approx(355.0)
+    assert np.degrees(m.psi[0]) == pytest.approx(-85.0, rel=1e-15)
+    assert np.degrees(m.theta[-1]) == pytest.approx(355.0, rel=1e-15)
 
 
 def test_equal_area_rings_have_equal_area():
     m = es.sphere_mesh(1.0, 1.0, 10.0, mesh="equal-area")
     # ring centres are mid-points of bands of equal sin(psi) width
-    np.testing.assert_allclose(np.diff(np.sin(m.psi)), 2.0 / m.psi.size, rtol=1e-12)
+    np.testing.assert_allclose(np.diff(np.sin(m.psi)), 2.0 / m.psi.size, rtol=1e-13)  # 1.6e-15
     np.testing.assert_allclose(m.ring_charge, 1.0 / m.psi.size, rtol=1e-14)
 
 
@@ -80,7 +80,7 @@ def test_unnormalized_weights_are_eq_2_3_literally():
     # midpoint sum of cos(psi) dpsi over [-pi/2, pi/2] is dpsi / sin(dpsi / 2)
     d = math.radians(10.0)
     m = es.sphere_mesh(1.0, 1.0, 10.0, normalize=False)
-    assert m.ring_charge.sum() == pytest.approx((d / 2) / math.sin(d / 2), rel=1e-13)
+    assert m.ring_charge.sum() == pytest.approx((d / 2) / math.sin(d / 2), rel=1e-14)
 
 
 # --------------------------------------------------------------------------- point charges
@@ -97,8 +97,8 @@ def test_point_charge_closed_forms():
 
 
 def test_percent_error_is_eq_2_10():
-    assert es.percent_error(2.0, 1.5) == pytest.approx(25.0)
-    assert es.percent_error(-2.0, -3.0) == pytest.approx(-50.0)
+    assert es.percent_error(2.0, 1.5) == pytest.approx(25.0, rel=1e-15)
+    assert es.percent_error(-2.0, -3.0) == pytest.approx(-50.0, rel=1e-15)
 
 
 # --------------------------------------------------------------------------- kernels
@@ -111,10 +111,11 @@ def test_ring_kernel_equals_brute_force(mesh_deg, lam, screening):
     r1, r2, d, q1, q2 = 0.7, 1.3, 2.6, 2e-6, -1e-6
     ref = reference_force(r1, r2, (0, 0, d), q1, q2, mesh_deg, lam, screening == "yukawa")
     fast = es.sphere_force(r1, r2, d, q1, q2, lam, mesh_deg, screening=screening)
-    assert fast.discretized == pytest.approx(ref[2], rel=1e-12)
+    # summation-order differences only: measured 2.2e-15 (ring), 1.4e-15 (brute force)
+    assert fast.discretized == pytest.approx(ref[2], rel=5e-14)
     brute = es.discretized_force(r1, r2, (0, 0, d), q1, q2, lam, mesh_deg,
                                  screening=screening)
-    np.testing.assert_allclose(brute, ref, rtol=0, atol=1e-12 * abs(ref[2]))
+    np.testing.assert_allclose(brute, ref, rtol=0, atol=5e-14 * abs(ref[2]))
 
 
 @pytest.mark.parametrize("engine", ["numba", "numpy"])
@@ -122,25 +123,27 @@ def test_ring_kernel_equals_brute_force(mesh_deg, lam, screening):
 def test_off_axis_equals_reference(sep, engine):
     ref = reference_force(0.9, 0.6, sep, 1e-6, 3e-6, 20.0, 1.2)
     got = es.discretized_force(0.9, 0.6, sep, 1e-6, 3e-6, 1.2, 20.0, engine=engine)
-    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * np.linalg.norm(ref))
+    # measured: 6e-16 (numba), 9e-15 (numpy, pairwise sums) of |F|
+    np.testing.assert_allclose(got, ref, rtol=0, atol=2e-13 * np.linalg.norm(ref))
 
 
 def test_net_force_on_axis_and_newtons_third_law():
     r1, r2, d, q1, q2, lam = 1.0, 0.4, 2.0, 1e-6, 2e-6, 0.5
     f2 = es.discretized_force(r1, r2, (0, 0, d), q1, q2, lam, 10.0)
-    assert abs(f2[0]) < 1e-12 * abs(f2[2]) and abs(f2[1]) < 1e-12 * abs(f2[2])
+    # measured: 1.3e-17, 6.7e-16, 1.1e-16 and 1.6e-16 relative below
+    assert abs(f2[0]) < 1e-15 * abs(f2[2]) and abs(f2[1]) < 1e-15 * abs(f2[2])
     # the force on sphere 1 (sphere 2 seen from sphere 1's side) is -f2
     f1 = es.discretized_force(r2, r1, (0, 0, -d), q2, q1, lam, 10.0)
-    np.testing.assert_allclose(f1, -f2, rtol=0, atol=1e-12 * abs(f2[2]))
+    np.testing.assert_allclose(f1, -f2, rtol=0, atol=2e-14 * abs(f2[2]))
     # axial kernel: swapping the spheres mirrors the mesh (psi -> -psi)
     a = es.sphere_force(r1, r2, d, q1, q2, lam).discretized
     b = es.sphere_force(r2, r1, d, q2, q1, lam).discretized
-    assert b == pytest.approx(a, rel=1e-12)
+    assert b == pytest.approx(a, rel=1e-14)
     # off axis as well
     sep = np.array([0.8, -0.3, 1.7])
     g2 = es.discretized_force(r1, r2, sep, q1, q2, lam, 15.0)
     g1 = es.discretized_force(r2, r1, -sep, q2, q1, lam, 15.0)
-    np.testing.assert_allclose(g1, -g2, rtol=0, atol=1e-12 * np.linalg.norm(g2))
+    np.testing.assert_allclose(g1, -g2, rtol=0, atol=1e-14 * np.linalg.norm(g2))
 
 
 # --------------------------------------------------------------------------- physics
@@ -152,7 +155,7 @@ def test_vacuum_converges_to_point_charge():
             for m in (20.0, 10.0, 5.0, 2.5)]
     assert all(b < a for a, b in zip(errs, errs[1:]))
     orders = [math.log2(a / b) for a, b in zip(errs, errs[1:])]
-    assert all(1.8 < p < 2.2 for p in orders), orders
+    assert all(1.95 < p < 2.1 for p in orders), orders     # measured 2.064, 2.015, 2.004
     assert errs[-1] < 0.01
 
 
@@ -161,15 +164,17 @@ def test_unequal_spheres_converge_to_point_charge():
     e = [es.sphere_force(0.3, 1.1, 1.6, 1e-6, -4e-6, mesh_deg=m).discretized / exact - 1
          for m in (4.0, 2.0, 1.0)]
     assert abs(e[2]) < 1e-4
-    assert 1.8 < math.log2(e[0] / e[1]) < 2.2 and 1.8 < math.log2(e[1] / e[2]) < 2.2
+    # measured 2.011, 2.003
+    assert 1.95 < math.log2(e[0] / e[1]) < 2.05 and 1.95 < math.log2(e[1] / e[2]) < 2.05
 
 
 def test_infinite_debye_length_is_vacuum():
     vac = es.sphere_force(1.0, 0.5, 2.0, 1e-6, 1e-6)
     for screening in es.SCREENINGS:
         far = es.sphere_force(1.0, 0.5, 2.0, 1e-6, 1e-6, 1e12, screening=screening)
-        assert far.discretized == pytest.approx(vac.discretized, rel=1e-10)
-        assert far.point == pytest.approx(vac.point, rel=1e-10)
+        # lambda = 1e12 m: exp(-d/lambda) differs from 1 by 2e-12 (measured 1.8e-12, 2e-12)
+        assert far.discretized == pytest.approx(vac.discretized, rel=1e-11)
+        assert far.point == pytest.approx(vac.point, rel=1e-11)
         inf = es.sphere_force(1.0, 0.5, 2.0, 1e-6, 1e-6, math.inf, screening=screening)
         assert inf.to_dict() == vac.to_dict()
 
@@ -181,22 +186,23 @@ def test_yukawa_shells_closed_form():
     exact = (KC * 1e-12 / d**2 * (1 + d / lam) * math.exp(-d / lam)
              * math.sinh(x1) / x1 * math.sinh(x2) / x2)
     assert es.yukawa_shell_force(r1, r2, d, 1e-6, 1e-6, lam) == pytest.approx(exact, rel=1e-14)
-    assert es.shell_force(r1, r2, d, 1e-6, 1e-6, lam, "yukawa") == pytest.approx(exact, rel=1e-9)
+    assert es.shell_force(r1, r2, d, 1e-6, 1e-6, lam, "yukawa") == pytest.approx(exact, rel=1e-14)
     # the discretized model converges to it at second order
     e = [abs(es.sphere_force(r1, r2, d, 1e-6, 1e-6, lam, m, screening="yukawa").discretized
              / exact - 1) for m in (10.0, 5.0, 2.5)]
     assert e[2] < e[1] < e[0] and e[2] < 1e-3
-    assert 1.7 < math.log2(e[1] / e[2]) < 2.3
+    assert 1.95 < math.log2(e[1] / e[2]) < 2.05                     # measured 2.006
 
 
 def test_dissertation_screening_converges_to_shells():
     r, d, lam = 1.0, 2.5, 0.5
     exact = es.shell_force(r, r, d, 1e-6, 1e-6, lam)
-    assert es.shell_force(r, r, d, 1e-6, 1e-6, math.inf) == pytest.approx(KC * 1e-12 / d**2)
+    assert es.shell_force(r, r, d, 1e-6, 1e-6, math.inf) == pytest.approx(KC * 1e-12 / d**2,
+                                                                         rel=1e-15)
     e = [abs(es.sphere_force(r, r, d, 1e-6, 1e-6, lam, m).discretized / exact - 1)
          for m in (10.0, 5.0, 2.5)]
     assert e[2] < e[1] < e[0] and e[2] < 1e-3
-    assert 1.7 < math.log2(e[1] / e[2]) < 2.3
+    assert 1.95 < math.log2(e[1] / e[2]) < 2.05                     # measured 2.008
 
 
 def test_mesh_10_deg_within_dissertation_bound():
@@ -213,7 +219,7 @@ def test_mesh_10_deg_within_dissertation_bound():
     factor = ((d / 2) / math.sin(d / 2)) ** 2
     ratio10 = float(ds.discretized.sel(mesh_deg=10.0) / ds.point.sel(mesh_deg=10.0))
     expected = 100 * (1 - factor * ratio10)  # Eq. 2.10 with F_d scaled by the factor
-    assert raw == pytest.approx(expected, rel=1e-6)
+    assert raw == pytest.approx(expected, rel=1e-11)       # measured 2.8e-13
 
 
 def test_error_maps_match_dissertation_statements():
@@ -222,7 +228,7 @@ def test_error_maps_match_dissertation_statements():
     assert a.d_over_lambda.values[[0, -1]].tolist() == [0.1, 1.0]
     assert b.d_over_lambda.values[[0, -1]].tolist() == [0.1, 5.0]
     # (a): at large d/r the models agree even at d/lambda = 1 (within ~1 %)
-    assert abs(float(a.error_percent.sel(d_over_r=10.0, d_over_lambda=1.0))) < 1.5
+    assert abs(float(a.error_percent.sel(d_over_r=10.0, d_over_lambda=1.0))) < 1.5  # 1.02
     # (b): far beyond the Debye length and close together, more than 100 %
     assert float(b.error_percent.min()) < -100.0
     # discretized force higher than the point charge in plasma
@@ -230,12 +236,12 @@ def test_error_maps_match_dissertation_statements():
     # one cell against the scalar API
     cell = b.isel(d_over_r=3, d_over_lambda=7)
     one = es.sphere_force(1.0, 1.0, float(cell.d), 1e-6, 1e-6, float(cell.debye_length))
-    assert float(cell.error_percent) == pytest.approx(one.error_percent, rel=1e-12)
+    assert float(cell.error_percent) == pytest.approx(one.error_percent, rel=1e-14)
 
 
 def test_error_map_exact_option():
     ds = es.error_map("b", n=3, exact=True)
-    # the 10 deg mesh is within a few per cent of the continuum everywhere
+    # the 10 deg mesh is within a few per cent of the continuum everywhere (measured 1.03 %)
     rel = np.abs(ds.discretized / ds.shell - 1)
     assert float(rel.max()) < 0.02
 
@@ -282,7 +288,7 @@ def test_cli_sphere_json(run, capsys):
     assert set(out) == {"discretized", "point", "error_percent"}
     assert out["point"] == pytest.approx(KC * -2e-12 / 9 * math.exp(-1.5), rel=1e-14)
     assert out["error_percent"] == pytest.approx(
-        100 * (abs(out["point"]) - abs(out["discretized"])) / abs(out["point"]))
+        100 * (abs(out["point"]) - abs(out["discretized"])) / abs(out["point"]), rel=1e-12)
     assert out["discretized"] < out["point"] < 0  # attraction, stronger when discretized
 
 
