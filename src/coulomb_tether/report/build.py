@@ -27,12 +27,7 @@ def _png(fig):
     return base64.b64encode(buf.getvalue()).decode("ascii")
 
 
-def _agree(value):
-    if value is True:
-        return '<td class="ok">yes</td>'
-    if value is False:
-        return '<td class="bad">no</td>'
-    return '<td class="na">see note</td>'
+_VERDICT_CLASS = {"agrees": "ok", "disagrees": "bad", "no comparison": "na"}
 
 
 def _rows_html(rows):
@@ -40,13 +35,15 @@ def _rows_html(rows):
     for r in rows:
         out.append(
             f"<tr><td>{html.escape(r.quantity)}</td><td>{html.escape(r.dissertation)}</td>"
-            f"<td>{html.escape(r.computed)}</td>{_agree(r.agrees)}"
-            f"<td>{html.escape(r.note)}</td></tr>")
+            f"<td>{html.escape(r.computed)}</td>"
+            f'<td class="{_VERDICT_CLASS[r.verdict]}">{r.verdict}</td>'
+            f"<td>{html.escape(r.tolerance)}</td><td>{html.escape(r.note)}</td></tr>")
     return "\n".join(out)
 
 
 _TABLE_HEAD = ("<table class='numbers'><thead><tr><th>quantity</th><th>dissertation</th>"
-               "<th>computed</th><th>agreement</th><th>note</th></tr></thead><tbody>")
+               "<th>computed</th><th>agreement</th><th>tolerance</th><th>note</th></tr>"
+               "</thead><tbody>")
 
 _CSS = """
 body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em;
@@ -123,8 +120,8 @@ def build_report(out_dir, *, full=False, only=None, progress=False):
 
 
 def _page(sections, rows, ctx):
-    n_ok = sum(r.agrees is True for r in rows)
-    n_bad = sum(r.agrees is False for r in rows)
+    n_ok = sum(r.verdict == "agrees" for r in rows)
+    n_bad = sum(r.verdict == "disagrees" for r in rows)
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
         "<title>coulomb-tether reproduction report</title>",
@@ -134,7 +131,7 @@ def _page(sections, rows, ctx):
         f"{'full (dissertation)' if ctx.full else 'default (fast)'}; generated "
         f"{time.strftime('%Y-%m-%d %H:%M:%S %Z')}.</p>",
         f"<h2 id='numbers'>Numbers: dissertation vs computed</h2>"
-        f"<p>{n_ok} agree, {n_bad} disagree, {len(rows) - n_ok - n_bad} qualitative.</p>",
+        f"<p>{n_ok} agree, {n_bad} disagree, {len(rows) - n_ok - n_bad} with no comparison.</p>",
         _TABLE_HEAD, _rows_html(rows), "</tbody></table>",
     ]
     for e, sec, err, seconds in sections:
