@@ -7,7 +7,7 @@ import shutil
 import pytest
 
 from coulomb_tether.report.build import build_report
-from coulomb_tether.report.registry import Row, Section, entries, entry
+from coulomb_tether.report.registry import Rel, Row, Section, entries, entry
 
 
 @pytest.fixture(scope="module")
@@ -41,18 +41,52 @@ def test_report_contains_every_entry_and_numbers(report):
     assert "src='http" not in page and 'src="http' not in page
 
 
+_ROW = re.compile(r'<tr><td>(.*?)</td><td>(.*?)</td><td>.*?</td><td class="(ok|bad|na)">'
+                  r'(agrees|disagrees|no comparison)</td><td>(.*?)</td><td>(.*?)</td></tr>')
+
+#: dissertation texts that quote no number or claim: such rows compare nothing
+NO_NUMBER = {"(not given)", "(not listed)", "-", "Coulomb forces are internal",
+             "steady oscillation (Fig. 4.5a)", "10 deg chosen"}
+
+
 def test_numbers_rows_agree_or_explain(report):
-    page = report.read_text()
-    rows = re.findall(r'<tr><td>(.*?)</td><td>.*?</td><td>.*?</td><td class="(ok|bad|na)">'
-                      r'.*?</td><td>(.*?)</td></tr>', page)
-    assert len(rows) >= 10
-    # chapter 4 rows agree; any disagreement elsewhere carries its explanation
+    rows = _ROW.findall(report.read_text())
+    assert len(rows) >= 40
+    status = {q: v for q, _, _, v, _, _ in rows}
+    # chapter 4 quotes reproduce to their digits
     radial = {"steady q1 (Fig. 4.5b)", "characteristic polynomial (Eq. 4.44)",
-              "Routh-Hurwitz conditions (Eq. 4.45)", "radial Q_ref, Table 4.1 (Eq. 4.7)"}
-    status = {q: c for q, c, _ in rows}
-    assert all(status[q] == "ok" for q in radial), status
-    unexplained = [q for q, c, note in rows if c == "bad" and len(note) < 20]
+              "Routh-Hurwitz conditions (Eq. 4.45)", "radial Q_ref, Table 4.1 (Eq. 4.7)",
+              "Eq. 4.44 at n = 12, alpha = 2.28"}
+    assert all(status[q] == "agrees" for q in radial), status
+    # a disagreement carries its computed reason, an agreement or disagreement its tolerance
+    unexplained = [q for q, _, _, v, _, note in rows if v == "disagrees" and len(note) < 20]
     assert not unexplained, unexplained
+    untolerated = [q for q, _, _, v, tol, _ in rows if v != "no comparison" and not tol]
+    assert not untolerated, untolerated
+    # a row without a verdict is one whose dissertation column quotes nothing to compare
+    uncompared = [(q, d) for q, d, _, v, _, _ in rows
+                  if v == "no comparison" and d not in NO_NUMBER]
+    assert not uncompared, uncompared
+
+
+def test_srp_rows_read_the_second_order_result(report):
+    status = {q: (v, note) for q, _, _, v, _, note in _ROW.findall(report.read_text())}
+    verdict, note = status["orbit-normal: nonlinear steady mean dL"]
+    assert verdict == "disagrees" and "second order" in note
+    verdict, _ = status["orbit-normal: nonlinear steady mean dL against linear offset + "
+                        "second-order shift"]
+    assert verdict == "agrees"
+
+
+def test_every_entry_row_carries_a_rule_or_quotes_no_number():
+    from coulomb_tether.report.registry import Context, Rule
+
+    cheap = ("eq-4.7", "fig-4.4", "tab-5.1-5.2", "fig-5.4", "fig-5.6", "fig-2.4", "fig-3.3")
+    for e in entries():
+        if e.key not in cheap:
+            continue
+        for row in e.build(Context()).rows:
+            assert isinstance(row.rule, Rule) or row.dissertation in NO_NUMBER, row
 
 
 def test_failing_entry_is_shown_and_raises(tmp_path, monkeypatch):
@@ -62,7 +96,8 @@ def test_failing_entry_is_shown_and_raises(tmp_path, monkeypatch):
     def boom(ctx):
         raise RuntimeError("kaboom")
 
-    ok = Entry("ok", "fine", 1, 0, lambda ctx: Section(rows=[Row("x", "1", "1", True)]))
+    ok = Entry("ok", "fine", 1, 0, lambda ctx: Section(rows=[Row("x", "1", "1", Rel(0.1), 1.0,
+                                                                 1.0)]))
     monkeypatch.setattr(b, "entries", lambda: [ok, Entry("bad", "broken", 1, 1, boom)])
     with pytest.raises(b.ReportError, match="bad"):
         b.build_report(tmp_path)

@@ -58,7 +58,7 @@ def _array(value, what):
 
 
 def _fmt(x):
-    return f"{x:.3g}"
+    return f"{x:.6g}"
 
 
 class Rule:
@@ -80,7 +80,8 @@ class Digits(Rule):
     unit: str = ""
 
     def judge(self, expected, value):
-        quotes = [expected] if isinstance(expected, str) else list(expected)
+        quotes = [expected] if isinstance(expected, str) else (
+            list(expected) if isinstance(expected, (list, tuple)) else [expected])
         if not all(isinstance(q, str) for q in quotes):
             raise TypeError(f"Digits: expected {expected!r} must be the quoted text")
         values = np.atleast_1d(_array(value, "value"))
@@ -201,9 +202,10 @@ class Monotone(Rule):
 
 @dataclass(frozen=True)
 class LineFit(Rule):
-    """"Linear": max relative deviation of ``y`` from its least-squares line <= ``rdev``.
+    """"Linear": ``max |y - line| / max |y| <= rdev`` for the least-squares line.
 
-    ``value`` is the pair ``(x, y)``.
+    ``value`` is the pair ``(x, y)``; the deviation is measured against the plotted
+    range of y, as a reader judges a curve.
     """
 
     rdev: float
@@ -212,11 +214,10 @@ class LineFit(Rule):
     def judge(self, expected, value):
         x, y = (_array(v, "value") for v in value)
         coef = np.polyfit(x, y, 1)
-        dev = float(np.max(np.abs(np.polyval(coef, x) / y - 1)))
-        return bool(dev <= self.rdev), (f"max rel. deviation from a line fit <= "
-                                        f"{self.rdev:.3g}" + (f" {self.what}" if self.what
-                                                              else "")
-                                        + f" (found {dev:.3g})")
+        dev = float(np.max(np.abs(np.polyval(coef, x) - y)) / np.max(np.abs(y)))
+        return bool(dev <= self.rdev), (
+            f"max deviation from a line fit <= {self.rdev:.3g} of max |y|"
+            + (f" {self.what}" if self.what else "") + f" (found {dev:.3g})")
 
 
 @dataclass(frozen=True)

@@ -3,13 +3,14 @@
 import math
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from ... import electrostatics as es  # noqa: E402
 from ...figures.electrostatics import plot_error_map, plot_mesh_study  # noqa: E402
-from ..registry import Figure, Row, Section, entry  # noqa: E402
+from ..registry import Digits, Figure, Monotone, Row, Section, Within, entry  # noqa: E402
 
 #: The Fig. 2.4 test setup used here (the dissertation does not state its own).
 R, D_OVER_R = 1.0, 3.0
@@ -31,18 +32,26 @@ def build_mesh_study(ctx):
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
     plot_mesh_study(ds, ax=ax)
     rows = [
-        Row("10 deg mesh: vacuum error (Eq. 2.10) below 1 %", "yes, 0.46 %",
-            f"yes, {e10:.3f} %", True,
-            "two 1 m spheres at d/r = 3 with element charges summing to q (ERRATA); "
-            "the dissertation's test spheres are not stated"),
+        Row("10 deg mesh: vacuum error (Eq. 2.10) within the 1 % acceptance",
+            "below 1 %", f"{e10:.3f} %", Within(hi=1.0, unit="%"), None, e10,
+            "two 1 m spheres at d/r = 3 with element charges summing to q (the printed "
+            "Eq. 2.1-2.3 area element lacks cos(psi)); the dissertation's test spheres are "
+            "not stated"),
+        Row("10 deg mesh: vacuum error (Eq. 2.10), element charges scaled to q", "0.46 %",
+            f"{e10:.3f} %", Digits("%"), "0.46", e10,
+            "the quoted error depends on the unstated test geometry (sphere radii and "
+            "separation); here d/r = 3"),
         Row("10 deg mesh, Eq. 2.3 weights taken literally (not scaled to q)", "0.46 %",
-            f"{raw10:.3f} %", None,
+            f"{raw10:.3f} %", Digits("%"), "0.46", raw10,
             "the unscaled midpoint weights add about 2 (dpsi^2 / 24) = 0.25 %; "
             "the dissertation's own mesh is not described further"),
-        Row("error tends to zero as the mesh is refined (shell theorem)", "(ERRATA)",
-            f"{e_fine:.2g} % at {m_fine:g} deg; order {order:.2f}", abs(order - 2) < 0.2),
-        Row("largest mesh under 1 % at d/r = 3", "10 deg chosen", f"{largest_ok:g} deg", None,
-            "10 deg keeps a margin; the error grows as the spheres approach"),
+        Row("error tends to zero as the mesh is refined (shell theorem): order",
+            "(not stated; midpoint rule: 2)",
+            f"{e_fine:.2g} % at {m_fine:g} deg; order {order:.3f} from 10 and 5 deg",
+            Digits(), "2.0", order,
+            "the observed order log2(e(10 deg) / e(5 deg)) against the midpoint rule's 2"),
+        Row("largest mesh under 1 % at d/r = 3", "10 deg chosen", f"{largest_ok:g} deg",
+            note="10 deg keeps a margin; the error grows as the spheres approach"),
     ]
     text = (
         "<p>Two uniformly charged spheres in vacuum attract exactly like point charges "
@@ -84,23 +93,32 @@ def build_error_maps(ctx):
 
     rows = [
         Row("Fig. 2.6(a): negligible difference at large d/r, even at d/lambda_d = 1",
-            "insignificant", f"{a_far:.2f} % at d/r = 10, d/lambda_d = 1", abs(a_far) < 1.5),
-        Row("discretized force higher than point-charge force in plasma", "yes",
-            f"yes: error from {float(b.min()):.4g} % to {float(b.max()):.3g} %",
-            float(b.max()) < 0.0, "Eq. 2.10 is negative where F_d > F_p"),
+            "insignificant", f"{a_far:.2f} % at d/r = 10, d/lambda_d = 1",
+            Within(-1.0, 1.0, "%", "the 1 % acceptance of Sec. 2.2"), None, a_far,
+            "insignificant is read as within the 1 % acceptance the dissertation uses for "
+            "the mesh; d/r = 10 is the edge of the assumed range"),
+        Row("discretized force higher than point-charge force in plasma",
+            "F_d > F_p everywhere",
+            f"error from {float(b.min()):.4g} % to {float(b.max()):.3g} %",
+            Within(hi=0.0, unit="%", why="largest Eq. 2.10 error over map (b)"), None,
+            float(b.max()), "Eq. 2.10 is negative where F_d > F_p"),
         Row("Fig. 2.6(b): more than 100 % far beyond the Debye length at low d/r",
             "> 100 %", f"{b_min:.4g} % at d/r = {c_r:g}, d/lambda_d = {c_l:g}",
-            b_min < -100.0),
+            Within(lo=100.0, unit="%", why="|error| at the corner"), None, abs(b_min)),
         Row("same corner, continuum limit (exact shells, no mesh)", "-",
-            f"{e_exact:.4g} %", None,
-            "the large error is physical, not a mesh artefact (10 deg mesh within "
+            f"{e_exact:.4g} %",
+            note="the large error is physical, not a mesh artefact (10 deg mesh within "
             f"{abs(b_min - e_exact):.2g} points)"),
-        Row("error grows with d/lambda_d at every d/r", "text: 'considerable when "
-            "d/lambda_d is low'", "monotone growth" if grows else "not monotone", None,
+        Row("|error| falls as d/lambda_d grows (Sec. 2.3: 'considerable when d/lambda_d "
+            "is low')", "decreasing in d/lambda_d",
+            "monotone growth" if grows else "not monotone",
+            Monotone("decreasing", axis=list(b.dims).index("d_over_lambda"),
+                     what="of |error| along d/lambda_d at every d/r of map (b)"),
+            None, np.abs(b.values),
             "Sec. 2.3 and 2.4 prose reads inverted; the figures' own statement for "
-            "panel (b) agrees with the computation"),
-        Row("both maps, 10 deg mesh", "-", f"{n} x {n} cells each", None,
-            "d/r from 2.5 to 10 assumed (the range is not stated); two equal spheres"),
+            "panel (b) agrees with the computation: the error grows with d/lambda_d"),
+        Row("both maps, 10 deg mesh", "-", f"{n} x {n} cells each",
+            note="d/r from 2.5 to 10 assumed (the range is not stated); two equal spheres"),
     ]
     text = (
         "<p>Eq. 2.8 (each element pair screened by exp(-s/lambda_d), as the dissertation "

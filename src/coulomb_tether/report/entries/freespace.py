@@ -10,7 +10,8 @@ import numpy as np  # noqa: E402
 
 from ... import freespace as fs  # noqa: E402
 from ...figures.freespace import plot_histories, plot_sweep, plot_voltage_map  # noqa: E402
-from ..registry import Figure, Row, Section, entry  # noqa: E402
+from ..registry import (Abs, Digits, Figure, LineFit, Monotone, NoneOf, Row,  # noqa: E402
+                        Section, Within, entry)
 
 HOUR, DAY = 3600.0, 86400.0
 EQUAL = dict(m1=50.0, m2=50.0, r1=0.5, r2=0.5)  # Table 3.1
@@ -56,12 +57,14 @@ def _failure_rows(label, panels):
             "white patches (no converged shooting solution)",
             f"{semi.attrs['n_failed']} of {semi.voltage.size} / {shoot.attrs['n_failed']} "
             f"of {shoot.voltage.size}",
-            semi.attrs["n_failed"] == 0,
-            "a solution exists at every point of these maps (d1 > d0, no overlap)"))
+            NoneOf(semi.voltage.size, "semi-analytic points unconverged"), None,
+            semi.attrs["n_failed"],
+            "the dissertation's patches are solver failures: a solution exists at every "
+            "point of these maps (d1 > d0, no overlap)"))
         rows.append(Row(
             f"{label} {name}: shooting vs semi-analytic voltage, max relative difference",
-            "(not in the dissertation)", f"{rel:.1e}", rel < 1e-8,
-            "bar 1e-8 where both converge"))
+            "(not in the dissertation)", f"{rel:.1e}",
+            Abs(1e-10, why="both solvers where both converge"), 0.0, rel))
     return rows
 
 
@@ -94,19 +97,26 @@ def build_fig_3_3(ctx):
     t0 = [s.switch_time / (t * DAY) for s, t in zip(sols, days)]
     land = max(abs(float(h.d[-1]) - 3.0) for h in hist)
     rows = [
-        Row("Table 3.1 equal-mass craft", "m = 50, 50 kg; r = 0.5, 0.5 m; d = 2 m",
-            "scenario freespace-equal-mass", True),
-        Row("Table 3.1 gluon-deputy craft", "m = 50, 1000 kg; r = 0.5, 10 m; d = 15 m",
-            "scenario freespace-gluon-deputy", True),
+        Row("Table 3.1 equal-mass craft (m1, m2 kg; r1, r2 m), used by Figs. 3.3, 3.6",
+            "50, 50; 0.5, 0.5", ", ".join(f"{EQUAL[k]:g}" for k in ("m1", "m2", "r1", "r2")),
+            Digits(), ("50", "50", "0.5", "0.5"),
+            [EQUAL[k] for k in ("m1", "m2", "r1", "r2")], "scenario freespace-equal-mass"),
+        Row("Table 3.1 gluon-deputy craft (m1, m2 kg; r1, r2 m), used by Figs. 3.5-3.8",
+            "50, 1000; 0.5, 10", ", ".join(f"{GLUON[k]:g}" for k in ("m1", "m2", "r1", "r2")),
+            Digits(), ("50", "1000", "0.5", "10"),
+            [GLUON[k] for k in ("m1", "m2", "r1", "r2")], "scenario freespace-gluon-deputy"),
         Row("Fig. 3.3: voltage as t_max grows from 0.1 to 1 day", "falls rapidly",
             f"{v[0]:.4g} V -> {v[-1]:.4g} V (V t_max is constant: ratio "
-            f"{v[0] / v[-1]:.6f})", v[0] / v[-1] > 9.99),
+            f"{v[0] / v[-1]:.6f})", Monotone("decreasing", what="over the 5 manoeuvre times"),
+            None, v, "'rapidly': as 1/t_max"),
         Row("Fig. 3.3: switch time as t_max grows", "increases",
             f"{sols[0].switch_time / 3600:.3f} h -> {sols[-1].switch_time / 3600:.3f} h "
             f"(t0/t_max = {t0[0]:.4f} at every t_max)",
-            sols[-1].switch_time > sols[0].switch_time),
+            Monotone("increasing", what="over the 5 manoeuvre times"), None,
+            [s.switch_time for s in sols]),
         Row("Fig. 3.3: replay (solve_ivp DOP853, rtol 1e-12) ends at 3 m", "3 m",
-            f"|d(t_max) - 3 m| <= {land:.1e} m", land < 1e-8),
+            f"|d(t_max) - 3 m| <= {land:.1e} m",
+            Abs(5e-10, "m", "replay at rtol 1e-12"), 0.0, land),
     ]
     text = (
         "<p>Eq. 3.8 with the bang-bang law of Eq. 3.9 and both craft at the same voltage "
@@ -152,14 +162,18 @@ def build_fig_3_5(ctx):
     lin_err = float(np.max(np.abs(np.polyval(coef, d1[sel]) / v[sel] - 1)))
     rows = [
         Row("Fig. 3.5(a): switch time for small increments", "approaches 0.5 h",
-            f"{t0[0]:.5f} h at +{d1[0] - 15:.0e} m", abs(t0[0] - 0.5) < 1e-3),
+            f"{t0[0]:.5f} h at +{d1[0] - 15:.0e} m",
+            Abs(1e-4, "h", "the switch moves by O(increment / d0) = 7e-5 of t_max"), 0.5,
+            t0[0]),
         Row("Fig. 3.5(a): switch time as the final separation grows",
-            "decreases towards 0 (a pulse)", f"{t0[-1]:.3f} h at +25 m, monotone "
-            f"{'yes' if np.all(np.diff(t0) < 0) else 'no'}", bool(np.all(np.diff(t0) < 0))),
+            "decreases towards 0 (a pulse)", f"{t0[-1]:.3f} h at +25 m",
+            Monotone("decreasing", what=f"of the {len(t0)}-point sweep"), None, t0),
         Row("Fig. 3.5(b): voltage against the increase", "more or less linear",
             f"{v[sel][0]:.4g} V to {v[-1]:.4g} V over +5..+25 m; linear fit within "
-            f"{100 * lin_err:.0f} %", None,
-            "concave (about sqrt-like) at small increments, near-linear beyond ~5 m"),
+            f"{100 * lin_err:.0f} %",
+            LineFit(0.1, "over the whole plotted range +0..+25 m"), None, (d1, v),
+            "concave (about sqrt-like) at small increments, near-linear beyond ~5 m "
+            f"(within {100 * lin_err:.0f} % there)"),
     ]
     return Section(
         figures=[Figure("Fig. 3.5", "Gluon-deputy (Table 3.1), t_max = 1 h, from 15 m, "
@@ -185,10 +199,12 @@ def build_fig_3_6(ctx):
     v10 = fs.solve_bangbang(2.0, 10.0, 4 * HOUR, debye_length=100.0, **EQUAL).voltage
     rows = [
         Row("2 m -> 12 m (an increase of 10 m) in 4 h, lambda_d = 100 m", "10^3.5 V",
-            f"10^{math.log10(v12):.3f} V = {v12:.4g} V", abs(math.log10(v12) - 3.5) < 0.05,
+            f"10^{math.log10(v12):.3f} V = {v12:.4g} V", Digits("decades"), "3.5",
+            math.log10(v12),
             f"read as 2 m -> 10 m it would be 10^{math.log10(v10):.3f} V"),
         Row("2 m -> 5 m in 4 h, lambda_d = 100 m", "roughly 10^2.75 V",
-            f"10^{math.log10(v5):.3f} V = {v5:.4g} V", abs(math.log10(v5) - 2.75) < 0.1,
+            f"10^{math.log10(v5):.3f} V = {v5:.4g} V", Digits("decades"), "2.75",
+            math.log10(v5),
             "0.17 decades (a factor 1.5) above the value read off the dissertation's map; "
             "the shooting solver gives the same value, so the quote is likely a coarse "
             "contour reading"),
@@ -239,7 +255,10 @@ def build_fig_3_8(ctx):
     rows = [
         *_failure_rows("Fig. 3.8", panels),
         Row("Fig. 3.8: lambda_d = 50 m against 100 m", "needs more voltage",
-            f"up to {ratio:.2f} times more", ratio > 1.0),
+            f"up to {ratio:.2f} times more, at least "
+            f"{float(np.nanmin(b.voltage.values / a.voltage.values)):.4f} times",
+            Within(lo=1.0, why="least ratio V(50 m) / V(100 m) over the map"), None,
+            float(np.nanmin(b.voltage.values / a.voltage.values))),
     ]
     return Section(
         figures=[Figure("Fig. 3.8", "log10 of the voltage needed for the gluon-deputy pair "
