@@ -273,7 +273,8 @@ def _simulation_entry(name, label, angles, thrusters, caption):
 def along_track_regulation(ctx):
     _, section = _simulation_entry("along-track-regulation", "along-track", ("psi", "phi"),
                                    ("F1", "F3"), ("Fig. 5.7", "Charge q1 (Q_ref = 0; "
-                                                  "q2 = sign(Q) q1, ERRATA)."))
+                                                  "q2 = sign(Q) q1, corrected from the "
+                                                  "printed q2 = -q1)."))
     return section
 
 

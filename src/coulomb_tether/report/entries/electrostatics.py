@@ -57,7 +57,7 @@ def build_mesh_study(ctx):
         "<p>Two uniformly charged spheres in vacuum attract exactly like point charges "
         "(shell theorem), so the Eq. 2.10 error of the discretized model (Eq. 2.4, 2.5) "
         "is pure discretization error. With element charges proportional to "
-        "cos(psi) and scaled to sum to q (ERRATA on Eq. 2.1-2.3: the area element is "
+        "cos(psi) and scaled to sum to q (a correction of Eq. 2.1-2.3: the area element is "
         "r<sup>2</sup> cos(psi) dpsi dtheta) the error falls at second order in the mesh "
         f"size; at 10 deg it is {e10:.3f} % for two 1 m spheres 3 m apart, well within "
         "the 1 % acceptance of Sec. 2.2 and below the quoted 0.46 %.</p>"
