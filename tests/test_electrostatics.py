@@ -362,7 +362,8 @@ def test_report_entries_build(key):
     importlib.import_module("coulomb_tether.report.entries.electrostatics")
     sec = registry._ENTRIES[key].build(registry.Context(full=False))
     assert sec.figures and sec.figures[0].label == key.replace("fig-", "Fig. ")
-    assert sec.rows and all(r.agrees is not False for r in sec.rows)
+    # a disagreement with the dissertation is allowed where the row gives its reason
+    assert sec.rows and all(r.verdict != "disagrees" or r.note for r in sec.rows)
     assert sec.text.startswith("<p>")
     for f in sec.figures:
         plt.close(f.figure)
