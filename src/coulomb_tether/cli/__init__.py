@@ -2,15 +2,20 @@
 
 Each module in :data:`COMMAND_MODULES` exposes ``register(subparsers)``, adding its
 subcommands; a subcommand's handler takes the parsed arguments and returns an exit
-code. Bad input (``ValueError``, including :class:`~coulomb_tether.errors.ScenarioError`)
-prints one line and exits with code 2; a physical event during a run exits with code 3.
+code (:data:`EXIT_CODES`, listed in every subcommand's ``--help``). Every error is
+one line, ``ctether: error: ...``; warnings raised during a command are printed as
+``ctether: warning: ...``, one line each. Bad input (``ValueError``, including
+:class:`~coulomb_tether.errors.ScenarioError` and output paths) exits with code 2
+before any work; a physical event during a run, or a non-finite result, with code 3.
 """
 
 import argparse
 import importlib
+import json
 import math
 import re
 import sys
+import warnings
 
 from .._version import __version__
 from ..errors import PhysicalEvent
@@ -22,20 +27,60 @@ COMMAND_MODULES = [
 ]
 
 
+#: Exit codes of every ``ctether`` command, with their meaning.
+EXIT_CODES = {
+    0: "success",
+    1: "internal error (a bug: please report it with the command line)",
+    2: "bad input: an option, the scenario or an output path is invalid; nothing "
+       "is written",
+    3: "physical or numerical failure during the computation (collision, non-finite "
+       "state or result, integrator failure); nothing is written",
+    4: "no solution: the manoeuvre has none (or the solver did not converge), or no "
+       "point of the map has one; nothing is written ('bangbang --json' still prints "
+       "the reason)",
+    5: "the report was written, but one or more of its entries failed (each is shown "
+       "on the page)",
+    130: "interrupted",
+}
+EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_PHYSICAL, EXIT_NO_SOLUTION, EXIT_REPORT = range(6)
+
+# Codes beyond 0, 1, 2 and 130 that each command can return.
+_COMMAND_EXITS = {
+    "simulate": (3,), "analyze": (3,), "sphere": (3,), "sphere-map": (3,),
+    "bangbang": (3, 4), "bangbang-map": (3, 4), "reproduce": (5,),
+}
+
+
+def _exit_epilog(codes):
+    return "exit codes:\n" + "\n".join(f"{c}: {EXIT_CODES[c]}" for c in sorted(codes))
+
+
+class _Formatter(argparse.HelpFormatter):
+    """Help formatter that wraps each line of a text on its own (keeps line breaks)."""
+
+    def _fill_text(self, text, width, indent):
+        return "\n".join(super(_Formatter, self)._fill_text(line, width, indent)
+                         for line in text.splitlines())
+
+
 class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose usage errors are one line, exit code 2.
+    """ArgumentParser whose usage errors are one line, ``ctether: error: ...``, exit 2.
 
     It also reads ``-1e-6`` as a number: argparse's own pattern for negative numbers
     misses exponents, so ``--q2 -1e-6`` would be taken for an option.
     """
 
     def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = re.compile(
             r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$")
 
     def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        # a subcommand's prog is "ctether NAME": keep NAME inside the one prefix
+        command = self.prog.partition(" ")[2]
+        text = " ".join(message.split())
+        self.exit(EXIT_INPUT, f"ctether: error: {command + ': ' if command else ''}{text}\n")
 
 
 def build_parser():
@@ -44,38 +89,72 @@ def build_parser():
         prog="ctether",
         description="Two-craft Coulomb tether formations: analysis, simulation and "
         "the dissertation's reproduction report. SI units throughout.",
+        epilog=_exit_epilog(EXIT_CODES),
     )
     parser.add_argument("--version", action="version", version=f"ctether {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMAND_MODULES:
         importlib.import_module(f"{__name__}.{name}").register(sub)
+    for name, p in sub.choices.items():
+        p.epilog = _exit_epilog((0, 1, 2, 130, *_COMMAND_EXITS.get(name, ())))
     return parser
 
 
-def check_figure_path(path, option="--plot"):
-    """Raise a one-line error naming ``option`` unless matplotlib can write ``path``.
+def plan_outputs(outputs, inputs=None):
+    """Check every output of a command before it does any work (see
+    :class:`coulomb_tether.io.OutputPlan`); returns the plan to write them with."""
+    from ..io import OutputPlan
 
-    Called before a command does any work, so that a bad figure path never leaves
-    another output (the dataset) written behind it.
+    return OutputPlan(outputs, inputs)
+
+
+class NonFiniteResult(ArithmeticError):
+    """A computed result is NaN or infinite (exit code 3)."""
+
+
+def check_finite(obj, what="result"):
+    """Raise :class:`NonFiniteResult` naming the first non-finite number in ``obj``.
+
+    ``obj`` is a JSON-like tree (dicts, lists, tuples, numbers, strings, ``None``);
+    ``None`` is a deliberate "no value" (documented where a command uses it).
     """
-    if path is None:
-        return
-    from pathlib import Path
+    def walk(x, where):
+        if isinstance(x, dict):
+            for k, v in x.items():
+                walk(v, f"{where}.{k}" if where else str(k))
+        elif isinstance(x, (list, tuple)):
+            for i, v in enumerate(x):
+                walk(v, f"{where}[{i}]")
+        elif isinstance(x, (float, int)) and not isinstance(x, bool):
+            if not math.isfinite(x):
+                raise NonFiniteResult(
+                    f"{what} {where} = {float(x)!r} is not finite: the inputs are beyond "
+                    "what double precision represents for this model")
 
-    from matplotlib.figure import Figure
+    walk(obj, "")
+    return obj
 
-    suffix = Path(path).suffix.lstrip(".").lower()
-    supported = Figure().canvas.get_supported_filetypes()
-    if suffix not in supported:
-        from ..errors import ScenarioError
 
-        raise ScenarioError(option, "unsupported figure format; use one of "
-                            + ", ".join(sorted(supported)), str(path))
-    if Path(path).is_dir():
-        from ..errors import ScenarioError
+def _plain(x):
+    # NumPy scalars and arrays to Python numbers and lists
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if hasattr(x, "tolist") and not isinstance(x, (str, bytes)):
+        return _plain(x.tolist())
+    return x
 
-        raise ScenarioError(option, "is a folder, expected a file name", str(path))
+
+def print_json(obj, what="result"):
+    """Print ``obj`` as one strict JSON object (RFC 8259: no NaN or Infinity).
+
+    Every ``--json`` of the CLI goes through here. A non-finite number is an error
+    (:class:`NonFiniteResult`, exit code 3) naming the quantity, never a bare ``NaN``.
+    """
+    obj = check_finite(_plain(obj), what)
+    print(json.dumps(obj, allow_nan=False))
 
 
 def positive(key, value, unit="", allow_inf=False):
@@ -90,24 +169,84 @@ def positive(key, value, unit="", allow_inf=False):
     return value
 
 
-def fail(message, code=2):
-    """Print ``ctether: error: message`` on stderr and return ``code``."""
-    print(f"ctether: error: {message}", file=sys.stderr)
+def in_range(key, value, lo, hi, unit, *, magnitude=False):
+    """``float(value)`` if ``lo <= value <= hi`` (``|value|`` with ``magnitude``), else
+    a one-line :class:`~coulomb_tether.errors.ScenarioError` naming the option ``key``.
+
+    The bounds keep a model inside double precision (no overflow to inf, no underflow
+    to zero) for every combination of in-range options.
+    """
+    from ..errors import ScenarioError
+
+    value = float(value)
+    v = abs(value) if magnitude else value
+    if not (math.isfinite(value) and lo <= v <= hi):
+        what = "magnitude must lie" if magnitude else "must be finite and lie"
+        raise ScenarioError(key, f"{what} in [{lo:g}, {hi:g}] {unit}", value)
+    return value
+
+
+def fail(message, code=EXIT_INPUT):
+    """Print ``ctether: error: message`` (one line) on stderr and return ``code``."""
+    print(f"ctether: error: {' '.join(str(message).split())}", file=sys.stderr)
     return code
 
 
+class NoSolution(Exception):
+    """The problem has no solution, or none was found (exit code 4)."""
+
+
+def _one_line(exc):
+    text = str(exc).splitlines()[0].strip() if str(exc).strip() else ""
+    return text or type(exc).__name__
+
+
+def _run(args):
+    """Run a command; return ``(exit code, error line or None)``."""
+    from ..io import plain_reason
+    from ..report.build import ReportError
+
+    try:
+        return (args.func(args) or EXIT_OK), None
+    except (PhysicalEvent, NonFiniteResult) as exc:
+        return EXIT_PHYSICAL, _one_line(exc)
+    except NoSolution as exc:
+        return EXIT_NO_SOLUTION, _one_line(exc)
+    except ReportError as exc:
+        return EXIT_REPORT, _one_line(exc)
+    except OSError as exc:  # reading an input: name the file, say why in words
+        where = f"'{exc.filename}': " if exc.filename else ""
+        return EXIT_INPUT, f"{where}{plain_reason(exc)}"
+    except (ValueError, TypeError, ArithmeticError) as exc:
+        return EXIT_INPUT, _one_line(exc)
+    except KeyboardInterrupt:
+        return 130, "interrupted"
+    except Exception as exc:  # never a traceback; say that it is ours
+        return EXIT_INTERNAL, (f"internal error ({type(exc).__name__}: {_one_line(exc)}); "
+                               "please report it with the command line")
+
+
 def main(argv=None):
-    """Entry point of the ``ctether`` script; returns the exit code."""
+    """Entry point of the ``ctether`` script; returns the exit code.
+
+    Warnings raised while a command runs (NumPy's RuntimeWarning, the API's own) are
+    recorded and printed as ``ctether: warning: ...``, one line each and never raw,
+    before the error line, if any, so that the error is always the last line.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return args.func(args) or 0
-    except PhysicalEvent as exc:
-        return fail(str(exc), code=3)
-    except (ValueError, TypeError, OSError, ArithmeticError) as exc:
-        return fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
-    except KeyboardInterrupt:
-        return fail("interrupted", code=130)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        code, error = _run(args)
+    seen = set()
+    for w in caught:
+        text = " ".join(str(w.message).split()) or w.category.__name__
+        if text not in seen:
+            seen.add(text)
+            print(f"ctether: warning: {text}", file=sys.stderr)
+    if error is not None:
+        fail(error, code)
+    return code
 
 
 if __name__ == "__main__":

@@ -4,12 +4,11 @@ Thin layer over :mod:`coulomb_tether.freespace`: parse and validate (errors name
 option), call the API, print or write.
 """
 
-import json
 import math
 import re
 
 from ..errors import ScenarioError
-from . import check_figure_path, positive
+from . import NoSolution, plan_outputs, positive, print_json
 
 _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0, "d": 86400.0}
 _TIME_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)"
@@ -90,7 +89,9 @@ def register(subparsers):
     p.add_argument("--d1", type=float, help="final separation in m")
     p.add_argument("--time", help="manoeuvre time: seconds, or with suffix s/min/h/d")
     _add_craft_options(p)
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--json", action="store_true", help="print one JSON object (SI units); "
+                   "with no solution it is still printed, converged false, the values "
+                   "null and the reason in 'message', and the exit code is 4")
     p.set_defaults(func=_bangbang)
 
     q = subparsers.add_parser(
@@ -133,30 +134,34 @@ def _bangbang(args):
     if d1 == d0:
         raise ScenarioError("--d1", "must differ from --d0", d1)
     if d0 <= vals["r1"] + vals["r2"]:
-        raise ScenarioError("--d0", f"the spheres overlap: must exceed r1 + r2 = "
+        raise ScenarioError("--d0", f"the spheres overlap: must exceed --r1 + --r2 = "
                             f"{vals['r1'] + vals['r2']:g} m", d0)
     sol = solve_bangbang(d0, d1, t, m1=vals["m1"], m2=vals["m2"], r1=vals["r1"],
                          r2=vals["r2"], debye_length=vals["debye"], method=args.method,
                          screening=_SCREENING[args.screening])
     if args.json:
-        print(json.dumps(sol.to_dict()))
-    elif sol.converged:
+        print_json(sol.to_dict(), "bangbang:")  # null: no value (converged is false)
+    if not sol.converged:
+        raise NoSolution(f"bangbang: no solution: {sol.message}")
+    if not args.json:
+        from . import check_finite
+
+        check_finite(sol.to_dict(), "bangbang:")
         print(f"V  = {sol.voltage:.6g} V (10^{math.log10(sol.voltage):.3f} V)")
         print(f"t0 = {sol.switch_time:.6g} s ({sol.switch_time / t:.4f} of t_max = {t:g} s)")
         print(f"switch separation {sol.switch_separation:.6g} m; charges "
               f"{sol.charge1:.4g} C, {sol.charge2:.4g} C; method {sol.method}")
-    else:
-        print(f"no solution: {sol.message}")
-    return 0 if sol.converged else 1
+    return 0
 
 
 def _bangbang_map(args):
     import numpy as np
 
     from ..freespace import voltage_map
-    from ..io import write_dataset, write_figure
+    from ..io import FIGURE, NETCDF
 
-    check_figure_path(args.plot)
+    plan = plan_outputs({"--out": (args.out, NETCDF), "--plot": (args.plot, FIGURE)},
+                        inputs={"--scenario": args.scenario})
     vals, fs = _craft(args)
     nx, nt = args.n
     for key, n in (("--n", nx), ("--n", nt)):
@@ -190,19 +195,27 @@ def _bangbang_map(args):
         if not hi > lo:
             raise ScenarioError("--d1", "STOP must exceed START", args.d1)
         ds = voltage_map(d0[0], times, d1=np.linspace(lo, hi, nx), **kw)
-    write_dataset(ds, args.out)
-    if args.plot:
-        import matplotlib.pyplot as plt
-
-        from ..figures.freespace import plot_voltage_map
-
-        fig, ax = plt.subplots(figsize=(6, 4.5))
-        plot_voltage_map(ds, ax=ax)
-        write_figure(fig, args.plot)
-        plt.close(fig)
     v = ds["voltage"].values
     finite = v[np.isfinite(v)]
-    rng = f"{finite.min():.4g} .. {finite.max():.4g} V" if finite.size else "none"
+    if not finite.size:
+        raise NoSolution(f"bangbang-map: no point of the map has a solution "
+                         f"({ds.attrs['n_no_solution']} without one, {ds.attrs['n_failed']} "
+                         f"unconverged, of {v.size}); nothing written")
+    # the dataset and the figure are renamed into place together, after both are written
+    with plan.transaction() as tx:
+        tx.write_dataset("--out", ds)
+        if "--plot" in plan:
+            import matplotlib.pyplot as plt
+
+            from ..figures.freespace import plot_voltage_map
+
+            fig, ax = plt.subplots(figsize=(6, 4.5))
+            try:
+                plot_voltage_map(ds, ax=ax)
+                tx.write_figure("--plot", fig)
+            finally:
+                plt.close(fig)
+    rng = f"{finite.min():.4g} .. {finite.max():.4g} V"
     print(f"wrote {args.out}: {v.size} points, voltage {rng}, "
           f"{ds.attrs['n_failed']} unconverged, {ds.attrs['n_no_solution']} without a "
           f"solution ({args.method})")

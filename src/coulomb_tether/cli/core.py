@@ -1,10 +1,8 @@
 """Core subcommands: scenarios, show, simulate, analyze, reproduce."""
 
-import json
 import sys
 import time
 import tomllib
-import warnings
 from pathlib import Path
 
 from ..errors import ScenarioError
@@ -83,11 +81,6 @@ def _load(args):
     return scenario.replace(changes) if changes else scenario
 
 
-def _print_warnings(caught):
-    for w in caught:
-        print(f"ctether: warning: {w.message}", file=sys.stderr)
-
-
 def cmd_scenarios(args):
     from ..scenario import builtin_names, builtin_text
 
@@ -117,25 +110,21 @@ def cmd_simulate(args):
     from .. import io
     from ..simulation import simulate
 
-    from . import check_figure_path
+    from . import plan_outputs
 
-    check_figure_path(args.plot)
-    if args.out and Path(args.out).is_dir():
-        raise ScenarioError("--out", "is a folder, expected a .nc file name", args.out)
+    plan = plan_outputs({"--out": (args.out, io.NETCDF), "--plot": (args.plot, io.FIGURE)},
+                        inputs={"scenario": args.scenario})
     scenario = _load(args)
     t0 = time.perf_counter()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        ds = simulate(scenario, model=args.model, engine=args.engine)
+    ds = simulate(scenario, model=args.model, engine=args.engine)
     elapsed = time.perf_counter() - t0
-    _print_warnings(caught)
     angles = [v for v in ("psi", "theta", "phi") if v in ds]
     models = list(ds["model"].values) if "model" in ds.dims else [args.model]
     duration = float(ds["time"][-1])
-    print(f"{scenario.name}: {scenario.configuration} tether, L_ref = "
-          f"{scenario.reference.L0:g} m, {duration / 86400:g} days, {ds.sizes['time']} "
-          f"samples ({elapsed:.2f} s)")
-    print(f"  Q_ref = {ds.attrs['Q_ref']:.6g} C^2")
+    lines = [f"{scenario.name}: {scenario.configuration} tether, L_ref = "
+             f"{scenario.reference.L0:g} m, {duration / 86400:g} days, {ds.sizes['time']} "
+             f"samples ({elapsed:.2f} s)",
+             f"  Q_ref = {ds.attrs['Q_ref']:.6g} C^2"]
     tail = ds.time >= 0.9 * duration
     for m in models:
         sel = ds.sel(model=m) if "model" in ds.dims else ds
@@ -143,31 +132,37 @@ def cmd_simulate(args):
         parts += [f"{a} = {float(sel[a][-1]):+.4g} rad" for a in angles]
         parts.append(f"q1 = {float(sel.q1[-1]) * 1e6:.5g} uC")
         resid = float(np.abs(sel.dL.where(tail, drop=True)).max())
-        print(f"  {m:>9} final: " + ", ".join(parts) + f"; max|dL| over last 10 %: {resid:.3g} m")
-    if args.out:
-        io.write_dataset(ds, args.out)
-        print(f"  wrote {args.out}")
-    if args.plot:
-        from ..figures.timeseries import time_histories
+        lines.append(f"  {m:>9} final: " + ", ".join(parts)
+                     + f"; max|dL| over last 10 %: {resid:.3g} m")
+    # the dataset and the figure are renamed into place together, after both are written
+    with plan.transaction() as tx:
+        if "--out" in plan:
+            tx.write_dataset("--out", ds)
+        if "--plot" in plan:
+            import matplotlib.pyplot as plt
 
-        thrusts = [f for f in ("F1", "F2", "F3") if f in ds]
-        fig = time_histories(ds, ["dL", *angles, "q1", *thrusts], title=scenario.title)
-        io.write_figure(fig, args.plot)
-        print(f"  wrote {args.plot}")
+            from ..figures.timeseries import time_histories
+
+            thrusts = [f for f in ("F1", "F2", "F3") if f in ds]
+            fig = time_histories(ds, ["dL", *angles, "q1", *thrusts], title=scenario.title)
+            try:
+                tx.write_figure("--plot", fig)
+            finally:
+                plt.close(fig)
+    lines += [f"  wrote {plan.path(k)}" for k in ("--out", "--plot") if k in plan]
+    print("\n".join(lines))
     return 0
 
 
 def cmd_analyze(args):
     from ..analysis import analyze
 
+    from . import check_finite, print_json
+
     scenario = _load(args)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        result = analyze(scenario)
-    _print_warnings(caught)
-    d = result.to_dict()
+    d = check_finite(analyze(scenario).to_dict(), "analyze:")
     if args.json:
-        print(json.dumps(d, indent=2))
+        print_json(d, "analyze:")
         return 0
     print(f"{scenario.name}: {d['configuration']} configuration")
     print(f"  Q_ref (controller)  = {d['Q_ref']:.6e} C^2")
@@ -201,8 +196,14 @@ def _poly_text(coeffs):
 
 
 def cmd_reproduce(args):
+    from ..io import HTML
     from ..report.build import build_report
 
+    from . import plan_outputs
+
+    if not args.out.strip():
+        raise ScenarioError("--out", "empty path: give a folder", args.out)
+    plan_outputs({"--out": (Path(args.out) / "index.html", HTML)})  # before the build
     path = build_report(args.out, full=args.full, only=args.only, progress=True)
     print(f"wrote {path}")
     return 0

@@ -13,7 +13,7 @@ import traceback
 from pathlib import Path
 
 from .._version import __version__
-from ..io import write_text
+from ..io import HTML, OutputError, OutputPlan
 from .registry import Context, entries
 
 
@@ -69,7 +69,7 @@ def build_report(out_dir, *, full=False, only=None, progress=False):
     Parameters
     ----------
     out_dir : str or pathlib.Path
-        Output folder (created if missing).
+        Output folder (created if missing); checked before any entry is built.
     full : bool
         Dissertation resolution instead of the fast default.
     only : list of str, optional
@@ -84,9 +84,15 @@ def build_report(out_dir, *, full=False, only=None, progress=False):
 
     Raises
     ------
+    coulomb_tether.io.OutputError
+        ``out_dir/index.html`` cannot be written (raised before any entry is built).
     ReportError
         If any entry failed (the page, showing the failure, is written first).
     """
+    if not str(out_dir).strip():
+        raise OutputError("out_dir", "empty path: give a folder", str(out_dir))
+    path = Path(out_dir) / "index.html"
+    plan = OutputPlan({"out_dir": (path, HTML)})  # before the (long) build
     ctx = Context(full=full)
     todo = [e for e in entries() if not only or any(e.key.startswith(p) for p in only)]
     if not todo:
@@ -115,8 +121,8 @@ def build_report(out_dir, *, full=False, only=None, progress=False):
     if bar is not None:
         bar.close()
     page = _page(sections, all_rows, ctx)
-    path = Path(out_dir) / "index.html"
-    write_text(path, page)
+    with plan.transaction() as tx:
+        tx.write_text("out_dir", page)
     if failures:
         raise ReportError(f"report entries failed: {', '.join(failures)} (see {path})")
     return path
