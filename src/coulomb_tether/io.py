@@ -352,14 +352,32 @@ def write_dataset(ds, path, scenario_toml=None):
 
 
 def write_figure(fig, path, **kwargs):
-    """Save a matplotlib figure atomically; the format follows the suffix of ``path``."""
+    """Save a matplotlib figure atomically; the format follows the suffix of ``path``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or pathlib.Path
+        Destination; its suffix names a format matplotlib can write.
+    **kwargs
+        Passed to ``savefig`` (defaults ``dpi=150``, ``bbox_inches="tight"``).
+    """
     plan = OutputPlan({"path": (path, FIGURE)})
     with plan.transaction() as tx:
         tx.write_figure("path", fig, **kwargs)
 
 
 def write_text(path, text):
-    """Write ``text`` to ``path`` atomically (UTF-8)."""
+    """Write ``text`` to ``path`` atomically (UTF-8).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Destination file.
+    text : str
+        Contents.
+    """
     plan = OutputPlan({"path": (path, None)})
     with plan.transaction() as tx:
         tx.write_text("path", text)

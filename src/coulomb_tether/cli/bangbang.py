@@ -37,17 +37,27 @@ def _load_scenario(name):
     """A built-in ``freespace-*`` scenario or a TOML file, validated, as a dict."""
     from ..scenario import load_scenario
 
-    return load_scenario(name).to_dict()
+    try:
+        return load_scenario(name).to_dict()
+    except ScenarioError as exc:  # say which option brought the faulty scenario in
+        raise ScenarioError("--scenario", str(exc), name) from None
 
 
 def _craft(args):
     """Masses, radii and Debye length: scenario, overridden by explicit options."""
     vals = dict(_DEFAULTS)
     fs = {}
-    if args.scenario:
+    if args.scenario is not None:
         from ..freespace import problem_from_dict
 
+        if not args.scenario.strip():
+            raise ScenarioError("--scenario", "empty: give a built-in freespace scenario "
+                                "name or a TOML file", args.scenario)
         data = _load_scenario(args.scenario)
+        if data.get("configuration") != "freespace":
+            raise ScenarioError("--scenario", f"a {data.get('configuration')} scenario; "
+                                "expected a freespace one (e.g. freespace-equal-mass)",
+                                args.scenario)
         p = problem_from_dict(data)
         vals.update(m1=p.m1, m2=p.m2, r1=p.r1, r2=p.r2, d0=p.d0, debye=p.debye_length)
         fs = data.get("freespace", {})
@@ -57,6 +67,14 @@ def _craft(args):
     if args.debye is not None:
         vals["debye"] = positive("--debye", args.debye, allow_inf=True)
     return vals, fs
+
+
+def _radii_source(args):
+    """Where the radii came from, for an error message: the scenario or the defaults."""
+    if args.r1 is not None and args.r2 is not None:
+        return ""
+    return f" (radii of --scenario {args.scenario})" if args.scenario else \
+        " (default radii)"
 
 
 def _add_craft_options(p):
@@ -135,7 +153,7 @@ def _bangbang(args):
         raise ScenarioError("--d1", "must differ from --d0", d1)
     if d0 <= vals["r1"] + vals["r2"]:
         raise ScenarioError("--d0", f"the spheres overlap: must exceed --r1 + --r2 = "
-                            f"{vals['r1'] + vals['r2']:g} m", d0)
+                            f"{vals['r1'] + vals['r2']:g} m{_radii_source(args)}", d0)
     sol = solve_bangbang(d0, d1, t, m1=vals["m1"], m2=vals["m2"], r1=vals["r1"],
                          r2=vals["r2"], debye_length=vals["debye"], method=args.method,
                          screening=_SCREENING[args.screening])
