@@ -147,14 +147,14 @@ def _plain(x):
     return x
 
 
-def print_json(obj, what="result"):
+def print_json(obj, what="result", indent=None):
     """Print ``obj`` as one strict JSON object (RFC 8259: no NaN or Infinity).
 
     Every ``--json`` of the CLI goes through here. A non-finite number is an error
     (:class:`NonFiniteResult`, exit code 3) naming the quantity, never a bare ``NaN``.
     """
     obj = check_finite(_plain(obj), what)
-    print(json.dumps(obj, allow_nan=False))
+    print(json.dumps(obj, allow_nan=False, indent=indent))
 
 
 def positive(key, value, unit="", allow_inf=False):

@@ -8,7 +8,7 @@ import math
 import re
 
 from ..errors import ScenarioError
-from . import NoSolution, plan_outputs, positive, print_json
+from . import NoSolution, check_finite, plan_outputs, positive, print_json
 
 _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0, "d": 86400.0}
 _TIME_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)"
@@ -162,8 +162,6 @@ def _bangbang(args):
     if not sol.converged:
         raise NoSolution(f"bangbang: no solution: {sol.message}")
     if not args.json:
-        from . import check_finite
-
         check_finite(sol.to_dict(), "bangbang:")
         print(f"V  = {sol.voltage:.6g} V (10^{math.log10(sol.voltage):.3f} V)")
         print(f"t0 = {sol.switch_time:.6g} s ({sol.switch_time / t:.4f} of t_max = {t:g} s)")

@@ -162,7 +162,7 @@ def cmd_analyze(args):
     scenario = _load(args)
     d = check_finite(analyze(scenario).to_dict(), "analyze:")
     if args.json:
-        print_json(d, "analyze:")
+        print_json(d, "analyze:", indent=2)
         return 0
     print(f"{scenario.name}: {d['configuration']} configuration")
     print(f"  Q_ref (controller)  = {d['Q_ref']:.6e} C^2")

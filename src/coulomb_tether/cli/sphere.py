@@ -7,7 +7,7 @@ call the API, print or write.
 import math
 
 from ..errors import ScenarioError
-from . import in_range, plan_outputs, positive, print_json
+from . import NonFiniteResult, check_finite, in_range, plan_outputs, positive, print_json
 
 #: Accepted mesh sizes on the command line, deg (below 0.5 deg a map gets slow). A mesh
 #: must divide 180 deg into whole rings: 180 / mesh_deg rings of latitude.
@@ -112,8 +112,6 @@ def _sphere(args):
     if args.json:
         print_json(out, "sphere:")
         return 0
-    from . import check_finite
-
     check_finite(out, "sphere:")
     where = "vacuum" if math.isinf(args.debye) else f"Debye length {args.debye:g} m"
     print(f"two spheres, r1 = {r1:g} m, r2 = {r2:g} m, d = {d:g} m, "
@@ -129,8 +127,6 @@ def _sphere_map(args):
 
     from ..electrostatics import error_map
     from ..io import FIGURE, NETCDF
-
-    from . import NonFiniteResult
 
     plan = plan_outputs({"--out": (args.out, NETCDF), "--plot": (args.plot, FIGURE)})
     mesh = _mesh(args.mesh)
