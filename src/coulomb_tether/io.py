@@ -143,6 +143,9 @@ class OutputPlan:
             got = f"suffix '{p.suffix}'" if p.suffix else "no suffix"
             raise bad(f"{got}: expected {what}")
         absolute = Path(os.path.abspath(text))
+        path_max = _limit("/", "PC_PATH_MAX", 4096)
+        if len(os.fsencode(str(absolute))) >= path_max:
+            raise bad(f"path longer than the file system allows ({path_max} bytes)")
         # The nearest existing folder above the file: it must be a folder, accept new
         # files and allow the names of the missing folders and of the file.
         missing, above = [], absolute.parent
@@ -167,9 +170,6 @@ class OutputPlan:
                 shown = part if len(part) <= 40 else part[:37] + "..."
                 raise bad(f"name '{shown}' is {n} bytes, longer than the file system "
                           f"allows ({name_max})")
-        path_max = _limit(above, "PC_PATH_MAX", 4096)
-        if len(os.fsencode(str(absolute))) >= path_max:
-            raise bad(f"path longer than the file system allows ({path_max} bytes)")
         if not missing:
             try:
                 st = os.stat(absolute)
