@@ -285,7 +285,9 @@ def test_cli_sphere_json(run, capsys):
               "--q2=-2e-6", "--debye", "2", "--json"])
     assert rc == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"discretized", "point", "error_percent"}
+    assert set(out) == {"discretized", "point", "error_percent", "mesh_deg", "n_elements"}
+    # the default 10 deg mesh: 18 rings x 36 azimuths on each sphere
+    assert out["mesh_deg"] == 10.0 and out["n_elements"] == 18 * 36
     assert out["point"] == pytest.approx(KC * -2e-12 / 9 * math.exp(-1.5), rel=1e-14)
     assert out["error_percent"] == pytest.approx(
         100 * (abs(out["point"]) - abs(out["discretized"])) / abs(out["point"]), rel=1e-12)

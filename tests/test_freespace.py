@@ -301,8 +301,10 @@ def test_cli_bad_input_is_one_line_exit_2(cli, capsys, argv, key):
 
 
 def test_cli_contraction_has_no_solution(cli, capsys):
-    assert cli.main(["bangbang", "--d0", "5", "--d1", "3", "--time", "1h"]) == 1
-    assert "d1 < d0" in capsys.readouterr().out
+    # exit 4: no solution exists (documented in --help), said in one stderr line
+    assert cli.main(["bangbang", "--d0", "5", "--d1", "3", "--time", "1h"]) == 4
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no solution" in err[0] and "d1 < d0" in err[0]
 
 
 def test_cli_map_writes_dataset_and_figure(cli, capsys, tmp_path):
