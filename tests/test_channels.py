@@ -12,7 +12,7 @@ cm_offset (m) absolute; Q and the thrusts relative to the channel's largest magn
 in the run; q1, q2 through the charge product they realise,
 ``|dq| (|q| + |q_ref|) / max|Q|`` (a sign or magnitude slip counts in full, the
 square root's infinite slope at a zero crossing of Q does not). The tolerances are
-15-40x the agreement measured (run this file as a script to print it;
+15-50x the agreement measured (run this file as a script to print it;
 docs/accuracy.md records the numbers), after checking that the independent model's
 own error (its tolerances tightened) is far below them.
 
@@ -88,24 +88,24 @@ def engine(case, dynamics):
 
 #: tolerance of each channel's error measure (:func:`error`), in the order of
 #: :func:`expected_channels` (L, dL, the two angles, Q, q1, q2, cm_offset, then the
-#: thrusts): 15x the agreement measured, rounded up to 1, 2 or 5 (so 15-40x), and at
+#: thrusts): 15x the agreement measured, rounded up to 1, 2 or 5 (so 15-50x), and at
 #: least 10x the independent model's own change when its tolerances are tightened.
 #: "-": the inertial cm_offset, held to :func:`inertial_cm_bound` instead.
 _TOLERANCES = """
-radial                 relative  2e-11  5e-10  1e-11  1e-11  5e-11  5e-11  5e-11  2e-12
-radial                 inertial  2e-08  5e-07  5e-08  5e-09  1e-07  1e-07  1e-07      -
-along-track            relative  2e-11  5e-10  2e-11  2e-12  5e-10  5e-10  5e-10  2e-12  2e-10  5e-11
-along-track            inertial  5e-08  5e-07  5e-08  5e-09  5e-07  5e-07  5e-07      -  5e-07  1e-07
-orbit-normal           relative  5e-12  1e-10  5e-12  1e-11  2e-11  2e-11  2e-11  1e-13  5e-11  2e-10
-orbit-normal           inertial  2e-09  5e-08  5e-08  5e-08  5e-09  5e-09  5e-09      -  1e-06  2e-06
-orbit-normal-srp       relative  5e-11  1e-09  5e-11  1e-10  5e-10  5e-10  5e-10  5e-09  1e-09  5e-09
-orbit-normal-srp       inertial  5e-09  1e-07  5e-08  2e-08  1e-08  1e-08  1e-08      -  1e-06  1e-06
-along-track-srp        relative  1e-10  5e-09  1e-10  5e-12  1e-08  1e-08  1e-08  5e-09  1e-09  1e-10
-along-track-srp        inertial  5e-08  1e-06  5e-08  1e-09  2e-06  2e-06  2e-06      -  5e-07  5e-08
-along-track-unequal    relative  2e-11  5e-10  1e-11  2e-12  1e-09  1e-09  1e-09  2e-12  1e-10  1e-10
-along-track-unequal    inertial  2e-08  5e-07  2e-08  2e-09  1e-06  1e-06  1e-06      -  2e-07  5e-08
-radial-unequal-design  relative  1e-11  5e-10  1e-11  5e-12  5e-11  5e-11  5e-11  1e-12
-radial-unequal-design  inertial  2e-08  5e-07  5e-08  5e-09  1e-07  1e-07  1e-07      -
+radial                relative 2e-11 5e-10 1e-11 1e-11 5e-11 5e-11 5e-11 2e-12
+radial                inertial 2e-08 5e-07 5e-08 5e-09 1e-07 1e-07 1e-07     -
+along-track           relative 2e-11 5e-10 2e-11 2e-12 5e-10 5e-10 5e-10 2e-12 2e-10 5e-11
+along-track           inertial 5e-08 5e-07 5e-08 5e-09 5e-07 5e-07 5e-07     - 5e-07 1e-07
+orbit-normal          relative 5e-12 1e-10 5e-12 1e-11 2e-11 2e-11 2e-11 1e-13 5e-11 2e-10
+orbit-normal          inertial 2e-09 5e-08 5e-08 5e-08 5e-09 5e-09 5e-09     - 1e-06 2e-06
+orbit-normal-srp      relative 5e-11 1e-09 5e-11 1e-10 5e-10 5e-10 5e-10 5e-09 1e-09 5e-09
+orbit-normal-srp      inertial 5e-09 1e-07 5e-08 2e-08 1e-08 1e-08 1e-08     - 1e-06 1e-06
+along-track-srp       relative 1e-10 5e-09 1e-10 5e-12 1e-08 1e-08 1e-08 5e-09 1e-09 1e-10
+along-track-srp       inertial 5e-08 1e-06 5e-08 1e-09 2e-06 2e-06 2e-06     - 5e-07 5e-08
+along-track-unequal   relative 2e-11 5e-10 1e-11 2e-12 1e-09 1e-09 1e-09 2e-12 1e-10 1e-10
+along-track-unequal   inertial 2e-08 5e-07 2e-08 2e-09 1e-06 1e-06 1e-06     - 2e-07 5e-08
+radial-unequal-design relative 1e-11 5e-10 1e-11 5e-12 5e-11 5e-11 5e-11 1e-12
+radial-unequal-design inertial 2e-08 5e-07 5e-08 5e-09 1e-07 1e-07 1e-07     -
 """
 
 
