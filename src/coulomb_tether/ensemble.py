@@ -13,6 +13,9 @@ stop the ensemble; its ``status`` and ``message`` record what happened and when,
 its samples after the event are NaN.
 """
 
+import numbers
+from collections.abc import Mapping
+
 import numba
 import numpy as np
 import xarray as xr
@@ -23,25 +26,38 @@ from .dynamics.equations import MODELS, to_inertial
 from .dynamics.layout import CONFIG
 from .dynamics.observe import ANGLE_CODES, NCHAN, block_size, integrate_observe_many, named
 from .dynamics.problem import build, initial_offsets
-from .errors import ScenarioError
+from .errors import ScenarioError, check_choice, check_count
 
 #: per-run statistics of ``reduce="summary"`` (over the last ``tail`` of the run)
 SUMMARY = ("final", "max_abs_tail", "rms_tail")
 
 
+def _as_floats(dotted, values):
+    try:
+        array = np.asarray(values)
+        if array.dtype.kind not in "iuf":   # bools, strings and objects are not numbers
+            if array.dtype.kind != "O":
+                raise TypeError
+            array = array.astype(float)     # Python ints beyond int64, or mixed
+    except (TypeError, ValueError, OverflowError):
+        raise ScenarioError(dotted, "expected an array of numbers", values) from None
+    return array.astype(float)
+
+
 def _initial_arrays(scenario, initial):
+    if not isinstance(initial, Mapping):
+        raise ScenarioError("initial", "expected a dict {'initial.dL': array, ...}", initial)
     base = scenario.to_dict()["initial"]
     arrays, n = {}, None
     for dotted, values in initial.items():
-        table, _, key = dotted.partition(".")
+        table, _, key = dotted.partition(".") if isinstance(dotted, str) else ("", "", "")
         if table != "initial" or key not in base:
-            raise ScenarioError(dotted, "expected an 'initial.*' key of this configuration; "
+            raise ScenarioError(dotted if isinstance(dotted, str) else "initial",
+                                "expected an 'initial.*' key of this configuration; "
                                 "valid keys are: " + ", ".join(f"initial.{k}" for k in base))
-        values = np.asarray(values, dtype=float)
+        values = _as_floats(dotted, values)
         if values.ndim != 1:
             raise ScenarioError(dotted, "expected a one-dimensional array of values")
-        if not np.all(np.isfinite(values)):
-            raise ScenarioError(dotted, "all values must be finite")
         if n is not None and values.size != n:
             raise ScenarioError(dotted, f"has {values.size} values, the other keys {n}")
         n = values.size
@@ -49,7 +65,21 @@ def _initial_arrays(scenario, initial):
     if not n:
         raise ScenarioError("initial", "give at least one 'initial.*' array with one or "
                             "more values")
+    _check_runs(scenario, arrays, n)
     return arrays, n
+
+
+def _check_runs(scenario, arrays, n):
+    """Every run through the checks of a single run (ranges, contact), same messages."""
+    from .scenario import initial_checker
+
+    check = initial_checker(scenario)
+    for i in range(n):
+        try:
+            check({key: float(values[i]) for key, values in arrays.items()})
+        except ScenarioError as exc:
+            raise ScenarioError(exc.key, f"{exc.reason} (ensemble run {i})",
+                                exc.value) from None
 
 
 def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
@@ -84,16 +114,32 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
         ``run`` dimension; the scenario's output variables (``L``, ``dL``, angles,
         ``Q``, ``q1``, ``q2``, ``cm_offset``), the varied initial values, and ``status``,
         ``message``, ``t_stop`` (s) per run.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the argument (``initial``, ``reduce``, ``threads``, ...) or the key: each
+        run's initial values pass the same range and contact checks as a single run,
+        with the same message and the run's index.
     """
     from .scenario import load_scenario
 
     scenario = load_scenario(scenario)
-    if reduce not in ("none", "summary"):
-        raise ScenarioError("reduce", "expected 'none' or 'summary'", reduce)
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        raise ScenarioError("chunk", "must be a positive integer (runs per batch)", chunk)
-    if not 0.0 < tail <= 1.0:
-        raise ScenarioError("tail", "must be in (0, 1]", tail)
+    if scenario.configuration == "freespace":
+        raise ScenarioError("configuration", "freespace scenarios have no formation "
+                            "dynamics to run; use 'ctether bangbang'", "freespace")
+    check_choice("reduce", reduce, ("none", "summary"))
+    chunk = check_count("chunk", chunk, what="a number of runs per batch")
+    if threads is not None:
+        threads = check_count("threads", threads, hi=numba.config.NUMBA_NUM_THREADS,
+                              what="a number of threads")
+    if isinstance(tail, bool) or not isinstance(tail, numbers.Real) or not 0.0 < tail <= 1.0:
+        raise ScenarioError("tail", "must be a number in (0, 1] (fraction of the run)", tail)
+    if isinstance(max_bytes, bool) or not isinstance(max_bytes, numbers.Real) \
+            or not max_bytes > 0:
+        raise ScenarioError("max_bytes", "must be a positive number of bytes", max_bytes)
+    if progress is not None and not callable(progress):
+        raise ScenarioError("progress", "expected a callable or None", progress)
     arrays, n = _initial_arrays(scenario, initial)
     problem = build(scenario)
     if int(problem.p[CONFIG]) not in ANGLE_CODES:
@@ -153,11 +199,8 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
 
 def _set_threads(threads):
     previous = numba.get_num_threads()
-    if threads is not None:
-        if threads < 1 or threads > numba.config.NUMBA_NUM_THREADS:
-            raise ScenarioError("threads", f"must be between 1 and "
-                                f"{numba.config.NUMBA_NUM_THREADS}", threads)
-        numba.set_num_threads(int(threads))
+    if threads is not None:          # checked by simulate_ensemble
+        numba.set_num_threads(threads)
     return previous
 
 

@@ -11,8 +11,14 @@ the value and the reason.
 """
 
 import copy
+import functools
 import math
+import numbers
+import os
+import re
+import stat
 import tomllib
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 
@@ -26,6 +32,24 @@ from .fields import Field, _f
 # ---------------------------------------------------------------------------
 
 
+#: astronomical unit, m (upper range of the chief orbit radius)
+_AU = 1.495978707e11
+
+#: longest simulation, in orbits of the chief (duration * omega / 2 pi)
+MAX_ORBITS = 1e4
+#: largest L0 / lambda_d: beyond it the screening factor exp(-L0/lambda_d) < 2e-22
+#: and the charges that would compensate it are absurd
+MAX_SCREENING = 50.0
+#: largest L0 as a fraction of the chief orbit radius
+MAX_L0_FRACTION = 0.01
+
+
+#: craft: from a 1 g chip-sat to a 1000 t station
+_MASS = dict(lo=1e-3, hi=1e6, why="craft mass, 1 g to 1000 t")
+#: controller gains (tilde, nondimensional): beyond 1e4 the closed loop is 100 times
+#: faster than the orbit and no longer the dissertation's slow formation control
+_GAIN = dict(lo=-1e4, hi=1e4, why="nondimensional gain")
+
 TOP = {
     "name": Field("str", doc="scenario name"),
     "title": Field("str", default="", doc="one-line description"),
@@ -36,22 +60,30 @@ TOP = {
 
 COMMON_TABLES = {
     "craft": {
-        "mass": Field("pair", check="positive", unit="kg", doc="masses m1, m2"),
-        "radius": Field("pair", default=[0.5, 0.5], check="positive", unit="m",
-                        doc="sphere radii r1, r2 (collision check)"),
+        "mass": Field("pair", unit="kg", doc="masses m1, m2", **_MASS),
+        "radius": Field("pair", default=[0.5, 0.5], unit="m", lo=1e-3, hi=100.0,
+                        doc="sphere radii r1, r2 (collision check)",
+                        why="sphere radius, 1 mm to 100 m"),
     },
     "orbit": {
-        "omega": _f(constants.OMEGA_GEO, "positive", "rad/s", "chief orbit rate"),
-        "mu": _f(constants.MU_EARTH, "positive", "m^3/s^2", "gravitational parameter"),
+        "omega": _f(constants.OMEGA_GEO, 1e-10, 1e-2, "rad/s", "chief orbit rate (the "
+                    "chief radius (mu/omega^2)^(1/3) between the Earth's surface and "
+                    "10 AU)", why="circular orbit rate"),
+        "mu": _f(constants.MU_EARTH, 1e5, 1e21, "m^3/s^2", "gravitational parameter",
+                 why="a small asteroid to the Sun (1.3e20)"),
     },
     "reference": {
         "kind": Field("str", default="constant", check=("constant",),
                       doc="reference length profile"),
-        "L0": _f(check="positive", unit="m", doc="reference separation"),
+        "L0": _f(lo=1e-2, hi=1e6, unit="m", doc="reference separation (above r1 + r2, "
+                 f"at most {MAX_L0_FRACTION:.0%} of the chief orbit radius)",
+                 why="reference separation"),
     },
     "plasma": {
-        "debye_length": _f(math.inf, "positive", "m",
-                           "Debye length; inf switches shielding off"),
+        "debye_length": _f(math.inf, 1e-3, math.inf, "m",
+                           "Debye length; inf switches shielding off (L0 / "
+                           f"debye_length at most {MAX_SCREENING:g})",
+                           why="Debye length, inf for vacuum"),
         "screening": Field("str", default="dissertation",
                            check=("dissertation", "yukawa"),
                            doc="'dissertation': exp(-L/ld) (Eq. 4.2); "
@@ -60,25 +92,33 @@ COMMON_TABLES = {
     "srp": {
         "enabled": Field("bool", default=False,
                          doc="differential solar radiation pressure (Eq. 5.34)"),
-        "areas": Field("pair", default=[1.0, 0.7853981633974483], check="nonnegative",
+        "areas": Field("pair", default=[1.0, 0.7853981633974483], lo=0.0, hi=1e4,
                        unit="m^2", doc="sunlit cross-sections of craft 1, 2 "
-                                       "(Sec. 5.4.3: cylinder side 1 m^2, end pi/4 m^2)"),
-        "cr": _f(constants.SRP_CR, "positive", "", "radiation pressure coefficient, "
-                 "1 (absorbing) to 2 (mirror)"),
-        "flux": _f(constants.SOLAR_FLUX, "positive", "W/m^2", "solar flux at 1 AU"),
-        "light_speed": _f(constants.SRP_LIGHT_SPEED, "positive", "m/s", "speed of light"),
-        "distance": _f(1.0, "positive", "AU", "Sun distance"),
-        "sun_elevation": _f(constants.SUN_ELEVATION, None, "rad",
+                                       "(Sec. 5.4.3: cylinder side 1 m^2, end pi/4 m^2)",
+                       why="sunlit cross-section"),
+        "cr": _f(constants.SRP_CR, 1.0, 2.0, "", "radiation pressure coefficient, "
+                 "1 (absorbing) to 2 (mirror)", why="1 absorbs, 2 mirrors"),
+        "flux": _f(constants.SOLAR_FLUX, 0.0, 1e5, "W/m^2", "solar flux at 1 AU",
+                   why="solar flux at 1 AU, about 1361"),
+        "light_speed": _f(constants.SRP_LIGHT_SPEED, 2.99e8, 3.0e8, "m/s",
+                          "speed of light", why="the speed of light, as rounded"),
+        "distance": _f(1.0, 0.05, 100.0, "AU", "Sun distance", why="Sun distance"),
+        "sun_elevation": _f(constants.SUN_ELEVATION, -math.pi / 2, math.pi / 2, "rad",
                             "Sun above the orbit plane, +orbit-normal side "
-                            "(23 deg 27 min, Fig. 5.9)"),
-        "sun_azimuth": _f(0.0, None, "rad", "Sun azimuth in the orbit plane from the "
-                          "chief position at t = 0 (fixed in inertial space)"),
+                            "(23 deg 27 min, Fig. 5.9)", why="an elevation"),
+        "sun_azimuth": _f(0.0, -2 * math.pi, 2 * math.pi, "rad", "Sun azimuth in the "
+                          "orbit plane from the chief position at t = 0 (fixed in "
+                          "inertial space)", why="an azimuth"),
     },
     "simulation": {
-        "duration": _f(check="positive", unit="s", doc="simulated time"),
-        "samples": Field("int", default=2001, check="positive", doc="output samples"),
-        "rtol": _f(5e-12, "positive", "", "integrator relative tolerance"),
-        "atol": _f(5e-14, "positive", "", "integrator absolute tolerance (scaled state)"),
+        "duration": _f(lo=1e-3, hi=3.2e9, unit="s", doc="simulated time (at most "
+                       f"{MAX_ORBITS:g} orbits)", why="simulated time, up to 100 years"),
+        "samples": Field("int", default=2001, lo=2, hi=10_000_000, doc="output samples",
+                         why="output samples"),
+        "rtol": _f(5e-12, 1e-15, 1e-3, "", "integrator relative tolerance",
+                   why="relative tolerance; DOP853 in double precision"),
+        "atol": _f(5e-14, 1e-18, 1e-3, "", "integrator absolute tolerance (scaled state)",
+                   why="absolute tolerance of the state in units of L0"),
         "dynamics": Field("str", default="relative", check=("relative", "inertial"),
                           doc="nonlinear formulation: Encke relative form or "
                               "inertial two-body form (Eq. 4.48)"),
@@ -88,16 +128,20 @@ COMMON_TABLES = {
 FREESPACE_TABLES = {
     "craft": COMMON_TABLES["craft"],
     "freespace": {
-        "d0": _f(check="positive", unit="m", doc="initial separation"),
-        "d1": _f(check="positive", unit="m", doc="final separation"),
-        "duration": _f(check="positive", unit="s", doc="manoeuvre time"),
-        "debye_length": _f(math.inf, "positive", "m", "Debye length"),
+        "d0": _f(lo=1e-3, hi=1e5, unit="m", doc="initial separation",
+                 why="separation"),
+        "d1": _f(lo=1e-3, hi=1e5, unit="m", doc="final separation", why="separation"),
+        "duration": _f(lo=1e-3, hi=1e9, unit="s", doc="manoeuvre time",
+                       why="manoeuvre time"),
+        "debye_length": _f(math.inf, 1e-3, math.inf, "m", "Debye length",
+                           why="Debye length, inf for vacuum"),
     },
 }
 
 REQUIRED_TABLES = {"craft", "reference", "control", "initial", "simulation"}
 
 
+@functools.lru_cache(maxsize=None)
 def _tables_for(configuration):
     """The table specifications of ``configuration`` (formation ones ask the model)."""
     if configuration == "freespace":
@@ -114,39 +158,77 @@ def _tables_for(configuration):
     return tables, REQUIRED_TABLES
 
 
+def fields_of(configuration):
+    """Every field of a configuration's scenarios, by dotted key.
+
+    Parameters
+    ----------
+    configuration : str
+        ``"radial"``, ``"along-track"``, ``"orbit-normal"`` or ``"freespace"``.
+
+    Returns
+    -------
+    dict
+        ``{"craft.mass": Field, ...}`` (top-level keys undotted).
+    """
+    tables, _ = _tables_for(configuration)
+    out = dict(TOP)
+    for name, spec in tables.items():
+        out.update({f"{name}.{key}": field for key, field in spec.items()})
+    return out
+
+
 # ---------------------------------------------------------------------------
 # Validation
 # ---------------------------------------------------------------------------
 
 
+def _plain(value):
+    """A NumPy scalar or 0-d array as the Python object it holds; others unchanged."""
+    if getattr(value, "ndim", None) == 0 and hasattr(value, "item"):
+        return value.item()
+    return value
+
+
 def _check_number(key, value, kind):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    value = _plain(value)
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ScenarioError(key, f"expected a number, got {type(value).__name__}", value)
     if kind == "int":
-        if isinstance(value, float):
-            if not value.is_integer():
-                raise ScenarioError(key, "expected an integer", value)
-            value = int(value)
+        if isinstance(value, numbers.Integral):
+            return int(value)
+        value = float(value)
+        if not value.is_integer():
+            raise ScenarioError(key, "expected an integer", value)
         return int(value)
-    value = float(value)
-    if math.isnan(value):
-        raise ScenarioError(key, "must be a finite number", value)
-    return value
+    try:
+        return float(value)
+    except OverflowError:
+        raise ScenarioError(key, "is too large for a floating-point number",
+                            value) from None
 
 
 def _validate_field(key, spec, value):
     if spec.kind == "str":
+        value = _plain(value)
         if not isinstance(value, str):
             raise ScenarioError(key, f"expected a string, got {type(value).__name__}", value)
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError:          # lone surrogates: no file could hold them
+            raise ScenarioError(key, "is not valid Unicode text", value) from None
         if isinstance(spec.check, tuple) and value not in spec.check:
             allowed = ", ".join(repr(c) for c in spec.check)
             raise ScenarioError(key, f"unknown value; expected one of {allowed}", value)
-        return value
+        return str(value)
     if spec.kind == "bool":
+        value = _plain(value)
         if not isinstance(value, bool):
             raise ScenarioError(key, "expected true or false", value)
         return value
     if spec.kind == "pair":
+        if getattr(value, "ndim", 1) == 1 and hasattr(value, "tolist"):
+            value = value.tolist()          # a NumPy array of two numbers
         if not isinstance(value, (list, tuple)) or len(value) != 2:
             raise ScenarioError(key, "expected a list of two numbers [craft 1, craft 2]",
                                 value)
@@ -156,24 +238,23 @@ def _validate_field(key, spec, value):
 
 def _validate_scalar(key, spec, value):
     value = _check_number(key, value, "int" if spec.kind == "int" else "float")
-    infinite_ok = spec.default is not _MISSING and spec.default == math.inf
-    if math.isinf(value) and not (infinite_ok and value > 0):
-        raise ScenarioError(key, "must be a finite number", value)
-    unit = f" ({spec.unit})" if spec.unit else ""
-    if spec.check == "positive" and not value > 0:
-        raise ScenarioError(key, f"must be positive{unit}", value)
-    if spec.check == "nonnegative" and not value >= 0:
-        raise ScenarioError(key, f"must be non-negative{unit}", value)
-    return value
+    if spec.contains(value):
+        return value
+    why = f" ({spec.why})" if spec.why else ""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ScenarioError(key, f"must be a finite number in {spec.range_text()}{why}",
+                            value)
+    raise ScenarioError(key, f"must lie in {spec.range_text()}{why}", value)
 
 
 def _validate_table(name, spec, table):
     if not isinstance(table, dict):
         raise ScenarioError(name, "expected a table", table)
-    unknown = sorted(set(table) - set(spec))
+    unknown = [k for k in table if k not in spec]
     if unknown:
         valid = ", ".join(spec) if spec else "(none)"
-        raise ScenarioError(f"{name}.{unknown[0]}" if name else unknown[0],
+        bad = unknown[0] if isinstance(unknown[0], str) else repr(unknown[0])
+        raise ScenarioError(f"{name}.{bad}" if name else bad,
                             f"unknown key; valid keys are: {valid}")
     out = {}
     for key, field in spec.items():
@@ -193,7 +274,8 @@ def validate(data):
     Parameters
     ----------
     data : dict
-        The parsed TOML document.
+        The parsed TOML document. It is not changed, and the result shares no
+        mutable object with it.
 
     Returns
     -------
@@ -206,7 +288,7 @@ def validate(data):
         On the first invalid key, naming it.
     """
     if not isinstance(data, dict):
-        raise ScenarioError("scenario", "expected a TOML table")
+        raise ScenarioError("scenario", "expected a TOML table", data)
     top_keys = {k: v for k, v in data.items() if not isinstance(v, dict)}
     known_tables = set(COMMON_TABLES) | set(FREESPACE_TABLES) | {"control", "initial"}
     for key in top_keys:
@@ -219,7 +301,8 @@ def validate(data):
     tables, required = _tables_for(top["configuration"])
     for key, value in data.items():
         if isinstance(value, dict) and key not in tables:
-            raise ScenarioError(key, "unknown table; valid tables are: " + ", ".join(tables))
+            raise ScenarioError(key if isinstance(key, str) else repr(key),
+                                "unknown table; valid tables are: " + ", ".join(tables))
     out = dict(top)
     for name, spec in tables.items():
         if name not in data:
@@ -232,37 +315,87 @@ def validate(data):
     if top["configuration"] != "freespace":
         from .configurations import get_configuration
 
-        _check_srp(out["srp"])
-
         get_configuration(top["configuration"]).check_scenario(out)
         _check_physical(out)
     return out
 
 
 def _check_physical(out):
-    """Checks across tables: a separation the craft can have, a usable orbit, samples."""
+    """Checks across tables that no single range expresses."""
+    omega, mu = out["orbit"]["omega"], out["orbit"]["mu"]
+    radius = constants.chief_radius(omega, mu)
+    if not constants.R_EARTH < radius <= 10 * _AU:
+        raise ScenarioError("orbit.omega", f"with orbit.mu = {mu:g} m^3/s^2 puts the "
+                            f"chief orbit at a radius of {radius / 1e3:.4g} km; it must "
+                            "lie between the Earth's surface (6378 km) and 10 AU", omega)
     r1, r2 = out["craft"]["radius"]
-    L = out["reference"]["L0"] + out["initial"]["dL"]
-    if not L > r1 + r2:
-        raise ScenarioError("initial.dL", f"gives an initial separation L0 + dL = {L:g} m "
-                            f"not above r1 + r2 = {r1 + r2:g} m (the craft would touch)",
-                            out["initial"]["dL"])
-    radius = constants.chief_radius(out["orbit"]["omega"], out["orbit"]["mu"])
-    if radius <= constants.R_EARTH:
-        raise ScenarioError("orbit.omega", f"puts the chief orbit at {radius / 1e3:.0f} km, "
-                            "inside the Earth (radius 6378 km)", out["orbit"]["omega"])
-    samples = out["simulation"]["samples"]
-    if not 2 <= samples <= 10_000_000:
-        raise ScenarioError("simulation.samples", "must be between 2 and 10000000", samples)
+    l0 = out["reference"]["L0"]
+    if not l0 > r1 + r2:
+        raise ScenarioError("reference.L0", "must exceed the sum of the craft.radius "
+                            f"values r1 + r2 = {r1 + r2:g} m (the craft would touch)", l0)
+    if l0 > MAX_L0_FRACTION * radius:
+        raise ScenarioError("reference.L0", f"must not exceed {MAX_L0_FRACTION:.0%} of "
+                            f"the chief orbit radius ({radius:.4g} m, from orbit.omega "
+                            "and orbit.mu): the formation models are local", l0)
+    debye = out["plasma"]["debye_length"]
+    if l0 / debye > MAX_SCREENING:
+        raise ScenarioError("plasma.debye_length", f"gives reference.L0 / debye_length = "
+                            f"{l0 / debye:.4g}, above {MAX_SCREENING:g}: the screening "
+                            "factor exp(-L0/ld) vanishes", debye)
+    duration = out["simulation"]["duration"]
+    orbits = duration * omega / (2 * math.pi)
+    if orbits > MAX_ORBITS:
+        raise ScenarioError("simulation.duration", f"covers {orbits:.4g} orbits at "
+                            f"orbit.omega = {omega:g} rad/s; at most {MAX_ORBITS:g}",
+                            duration)
+    _check_initial(out)
 
 
-def _check_srp(srp):
-    """Physical ranges of the [srp] table that a per-field check cannot express."""
-    if not 0.0 < srp["cr"] <= 2.0:
-        raise ScenarioError("srp.cr", "must lie in (0, 2]: 1 absorbs, 2 mirrors", srp["cr"])
-    if not abs(srp["sun_elevation"]) <= math.pi / 2:
-        raise ScenarioError("srp.sun_elevation", "must lie in [-pi/2, pi/2] (rad)",
-                            srp["sun_elevation"])
+def _check_initial(out):
+    """Checks of the [initial] table against the others (also run per ensemble run)."""
+    r1, r2 = out["craft"]["radius"]
+    l0, dL = out["reference"]["L0"], out["initial"]["dL"]
+    if not l0 + dL > r1 + r2:
+        raise ScenarioError("initial.dL", "gives an initial separation reference.L0 + "
+                            f"initial.dL = {l0 + dL:g} m, not above the sum of the "
+                            f"craft.radius values r1 + r2 = {r1 + r2:g} m (the craft would "
+                            "touch)", dL)
+    if dL > l0:
+        raise ScenarioError("initial.dL", f"must not exceed reference.L0 = {l0:g} m (a "
+                            "deviation from the reference)", dL)
+
+
+def initial_checker(scenario):
+    """A function that validates one run's [initial] values as a single run would.
+
+    Ensembles vary the [initial] table of a template; each run goes through the
+    field ranges and the cross-table checks of a single scenario, with the same
+    messages.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The template.
+
+    Returns
+    -------
+    callable
+        ``check(values)``: ``values`` maps [initial] keys to numbers (unset keys keep
+        the template's); returns the resolved [initial] table or raises
+        :class:`~coulomb_tether.errors.ScenarioError`.
+    """
+    data = scenario.to_dict()
+    spec = _tables_for(data["configuration"])[0]["initial"]
+    base = data["initial"]
+
+    def check(values):
+        table = dict(base)
+        table.update(values)
+        data["initial"] = _validate_table("initial", spec, table)
+        _check_initial(data)
+        return data["initial"]
+
+    return check
 
 
 # ---------------------------------------------------------------------------
@@ -280,7 +413,8 @@ def _toml_value(value):
             return "inf" if value > 0 else "-inf"
         return repr(value)
     if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        return '"' + "".join(_ESCAPES.get(c) or (f"\\u{ord(c):04x}" if _control(c) else c)
+                             for c in value) + '"'
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     raise TypeError(f"cannot write {type(value).__name__} to TOML")
@@ -310,9 +444,18 @@ def dumps(data, comments=None):
     return "\n".join(lines) + "\n"
 
 
+_ESCAPES = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\t": "\\t", "\r": "\\r"}
+
+
+def _control(c):
+    # TOML basic strings admit no control characters but tab
+    return ord(c) < 0x20 or ord(c) == 0x7F
+
+
 def _line(key, value, comment):
     text = f"{key} = {_toml_value(value)}"
-    return f"{text:<34}# {comment}" if comment else text
+    # comments line up in a column, and never touch a long value
+    return f"{text:<{max(34, len(text) + 2)}}# {comment}" if comment else text
 
 
 # ---------------------------------------------------------------------------
@@ -369,7 +512,7 @@ class Scenario:
     __slots__ = ("_data", "_key")
 
     def __init__(self, data):
-        resolved = validate(copy.deepcopy(data))
+        resolved = validate(data)        # a new mapping: nothing shared with ``data``
         object.__setattr__(self, "_data", resolved)
         object.__setattr__(self, "_key", _freeze(resolved))
 
@@ -404,42 +547,79 @@ class Scenario:
         """The resolved scenario as TOML text (every default written out)."""
         return dumps(self._data, comments=_unit_comments(self._data))
 
-    def replace(self, changes):
-        """A validated copy with dotted keys changed.
+    def replace(self, changes=None, *, remove=()):
+        """A validated copy with dotted keys changed or removed.
 
         Parameters
         ----------
-        changes : dict
+        changes : dict, optional
             ``{"craft.mass": [100.0, 400.0], "initial.psi": 0.05}``. A key inside a
-            table may be new (it is then validated like any other).
+            table may be new (it is then validated like any other). Values may be
+            Python or NumPy numbers; a pair may be a NumPy array of two.
+        remove : iterable of str
+            Dotted keys (or table names) to delete first, e.g.
+            ``["control.C1", "control.C2"]`` to switch to the ``n, alpha`` gains; a
+            removed key with a default takes its default again.
+
+        Raises
+        ------
+        ScenarioError
+            Naming the argument or key: ``changes`` not a dict, a key that is not
+            ``'key'`` or ``'table.key'``, a removed key that is not set, a key both
+            changed and removed, or any invalid resulting value.
         """
+        if changes is None:
+            changes = {}
+        if not isinstance(changes, Mapping):
+            raise ScenarioError("changes", "expected a dict of dotted keys, e.g. "
+                                "{'initial.psi': 0.05}", changes)
+        if isinstance(remove, str):
+            remove = (remove,)
+        try:
+            remove = list(remove)
+        except TypeError:
+            raise ScenarioError("remove", "expected a list of dotted keys", remove) from None
         data = self.to_dict()
+        for dotted in remove:
+            table, key = _split_key(dotted, "remove")
+            holder = data if key is None else data.get(table)
+            name = table if key is None else key
+            if not isinstance(holder, dict) or name not in holder:
+                raise ScenarioError(dotted, "is not set, so it cannot be removed")
+            del holder[name]
         for dotted, value in changes.items():
-            parts = dotted.split(".")
-            if len(parts) == 1:
-                data[parts[0]] = value
-            elif len(parts) == 2:
-                table = data.setdefault(parts[0], {})
-                if not isinstance(table, dict):
-                    raise ScenarioError(dotted, f"{parts[0]!r} is not a table")
-                table[parts[1]] = value
-            else:
-                raise ScenarioError(dotted, "expected 'key' or 'table.key'")
+            table, key = _split_key(dotted, "changes")
+            if dotted in remove:
+                raise ScenarioError(dotted, "is both changed and removed")
+            if key is None:
+                data[table] = value
+                continue
+            holder = data.setdefault(table, {})
+            if not isinstance(holder, dict):
+                raise ScenarioError(dotted, f"{table!r} is not a table")
+            holder[key] = value
         return Scenario(data)
 
 
+#: a TOML bare key: one part of a dotted key
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _split_key(dotted, argument):
+    """``("table", "key")`` or ``("key", None)`` from a dotted key; else ScenarioError."""
+    if not isinstance(dotted, str):
+        raise ScenarioError(argument, "keys must be strings like 'table.key'", dotted)
+    parts = dotted.split(".")
+    if len(parts) > 2 or not all(_BARE_KEY.fullmatch(p) for p in parts):
+        raise ScenarioError(dotted, "expected 'key' or 'table.key' (letters, digits, "
+                            "'_' and '-')")
+    return (parts[0], parts[1]) if len(parts) == 2 else (parts[0], None)
+
+
 def _unit_comments(data):
-    try:
-        tables, _ = _tables_for(data["configuration"])
-    except ScenarioError:
-        return {}
-    comments = {}
-    for name, spec in tables.items():
-        for key, field in spec.items():
-            text = " ".join(t for t in (field.unit, field.doc and f"- {field.doc}") if t)
-            if text:
-                comments[f"{name}.{key}"] = text
-    return comments
+    # one source: every comment, range included, comes from the Field declaration
+    return {key: text for key, field in fields_of(data["configuration"]).items()
+            if (text := field.comment())}
 
 
 # ---------------------------------------------------------------------------
@@ -454,21 +634,110 @@ def builtin_names():
     return sorted(p.name[:-5] for p in _BUILTIN.iterdir() if p.name.endswith(".toml"))
 
 
+#: largest scenario file read (a scenario is a few kB; this stops a mistaken path to a
+#: data file from being read whole)
+MAX_FILE_BYTES = 1 << 20
+
+_BOM = b"\xef\xbb\xbf"
+
+
 def _parse(text, source):
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(str(source), f"not a valid TOML file ({exc})") from None
-    except UnicodeDecodeError:
-        raise ScenarioError(str(source), "not a text (TOML) file") from None
 
 
 def builtin_text(name):
-    """The TOML text of built-in scenario ``name``."""
+    """The TOML text of built-in scenario ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A name listed by :func:`builtin_names`.
+    """
     if name not in builtin_names():
         raise ScenarioError("scenario", "unknown built-in scenario; run 'ctether "
                             "scenarios' for the list", name)
     return (_BUILTIN / f"{name}.toml").read_text(encoding="utf-8")
+
+
+def _file_text(path, text_name):
+    """The text of a regular file, refusing FIFOs and devices before opening them."""
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        raise ScenarioError(text_name, f"cannot read the file ({exc.strerror})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise ScenarioError("scenario", "is a folder, not a TOML file", text_name)
+    if not stat.S_ISREG(st.st_mode):
+        # reading a named pipe blocks until a writer comes; a device may never end
+        raise ScenarioError("scenario", "is not a regular file (a named pipe, device or "
+                            "socket); give a TOML file", text_name)
+    if st.st_size > MAX_FILE_BYTES:
+        raise ScenarioError("scenario", f"is {st.st_size} bytes, too large for a scenario "
+                            f"file (at most {MAX_FILE_BYTES})", text_name)
+    try:
+        # O_NONBLOCK: should the path become a FIFO after the stat, open does not wait
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as f:
+            if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+                raise ScenarioError("scenario", "is not a regular file", text_name)
+            raw = f.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ScenarioError(text_name, f"cannot read the file ({exc.strerror})") from None
+    if raw.startswith(_BOM):            # some editors write a UTF-8 byte-order mark
+        raw = raw[len(_BOM):]
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ScenarioError(text_name, "not a text (TOML) file") from None
+
+
+def scenario_text(name_or_path):
+    """The TOML text of a built-in scenario or of a scenario file, unvalidated.
+
+    Parameters
+    ----------
+    name_or_path : str or os.PathLike
+        A built-in name (see ``ctether scenarios``) or the path of a ``.toml`` file.
+
+    Returns
+    -------
+    (str, str)
+        The text (without a UTF-8 byte-order mark) and the name errors use for it.
+
+    Raises
+    ------
+    ScenarioError
+        Not a name or path, empty, unknown name, missing, a folder, not a regular
+        file (a named pipe or device is never opened), unreadable or not UTF-8 text.
+    """
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise ScenarioError("scenario", "expected a built-in scenario name or a TOML file "
+                            f"path, got {type(name_or_path).__name__}", name_or_path)
+    text_name = os.fspath(name_or_path)
+    if not isinstance(text_name, str):
+        text_name = os.fsdecode(text_name)
+    if not text_name.strip():
+        raise ScenarioError("scenario", "is empty; give a built-in scenario name or the "
+                            "path of a TOML file", text_name)
+    if "\0" in text_name:
+        raise ScenarioError("scenario", "is not a valid path (it holds a NUL character)",
+                            text_name)
+    path = Path(text_name)
+    try:
+        exists = os.path.lexists(path)
+    except OSError as exc:
+        raise ScenarioError(text_name, f"cannot read the file ({exc.strerror})") from None
+    if not exists:
+        if text_name in builtin_names():
+            return builtin_text(text_name), text_name
+        if path.suffix == ".toml" or os.sep in text_name or "/" in text_name:
+            raise ScenarioError("scenario", "file not found", text_name)
+        raise ScenarioError("scenario", "unknown built-in scenario and no such file; run "
+                            "'ctether scenarios' for the list", text_name)
+    return _file_text(path, text_name), text_name
 
 
 def load_scenario(name_or_path):
@@ -477,7 +746,8 @@ def load_scenario(name_or_path):
     Parameters
     ----------
     name_or_path : str or pathlib.Path
-        A built-in name (see ``ctether scenarios``) or the path of a ``.toml`` file.
+        A built-in name (see ``ctether scenarios``) or the path of a ``.toml`` file
+        (UTF-8, a byte-order mark allowed). A :class:`Scenario` is returned as is.
 
     Returns
     -------
@@ -490,19 +760,5 @@ def load_scenario(name_or_path):
     """
     if isinstance(name_or_path, Scenario):
         return name_or_path
-    text_name = str(name_or_path)
-    if text_name in builtin_names() and not Path(text_name).exists():
-        return Scenario(_parse(builtin_text(text_name), text_name))
-    path = Path(text_name)
-    if not path.exists():
-        if path.suffix == ".toml" or "/" in text_name:
-            raise ScenarioError("scenario", "file not found", text_name)
-        raise ScenarioError("scenario", "unknown built-in scenario and no such file; run "
-                            "'ctether scenarios' for the list", text_name)
-    if path.is_dir():
-        raise ScenarioError("scenario", "is a folder, not a TOML file", text_name)
-    try:
-        raw = path.read_bytes().decode("utf-8")
-    except UnicodeDecodeError:
-        raise ScenarioError(text_name, "not a text (TOML) file") from None
-    return Scenario(_parse(raw, text_name))
+    text, source = scenario_text(name_or_path)
+    return Scenario(_parse(text, source))

@@ -138,16 +138,19 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
     Raises
     ------
     ScenarioError
-        Invalid scenario or ``model``.
+        Invalid scenario, ``model``, ``engine`` or ``progress``, naming it.
     PhysicalEvent
         Collision, non-finite state or integrator failure, with its time.
     """
-    from .errors import ScenarioError
+    from .dynamics.propagate import ENGINES
+    from .errors import ScenarioError, check_choice
     from .scenario import load_scenario
 
     scenario = load_scenario(scenario)
-    if model not in ("both",) + MODELS:
-        raise ScenarioError("model", "expected 'both', 'linear' or 'nonlinear'", model)
+    check_choice("model", model, ("both",) + MODELS)
+    check_choice("engine", engine, ENGINES)
+    if progress is not None and not callable(progress):
+        raise ScenarioError("progress", "expected a callable or None", progress)
     if scenario.configuration == "freespace":
         raise ScenarioError("configuration", "freespace scenarios are solved with "
                             "'ctether bangbang', not simulated", scenario.configuration)

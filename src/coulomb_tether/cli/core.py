@@ -15,11 +15,15 @@ def register(sub):
                        description="List the built-in scenarios with a one-line description.")
     p.set_defaults(func=cmd_scenarios)
 
-    p = sub.add_parser("show", help="print a built-in scenario as TOML",
-                       description="Print a built-in scenario as TOML, ready to copy and edit.")
-    p.add_argument("name", help="built-in scenario name (see 'ctether scenarios')")
+    p = sub.add_parser("show", help="print a scenario (built-in or file) as TOML",
+                       description="Print a built-in scenario or a scenario file as TOML, "
+                       "ready to copy and edit; the scenario is validated first.")
+    p.add_argument("name", metavar="NAME|FILE.toml",
+                   help="built-in scenario name (see 'ctether scenarios') or the path of "
+                   "a scenario TOML file")
     p.add_argument("--resolved", action="store_true",
-                   help="print every key, defaults included, with units")
+                   help="print every key, defaults included, with its unit, range and "
+                   "meaning")
     p.set_defaults(func=cmd_show)
 
     p = sub.add_parser(
@@ -62,8 +66,28 @@ def _scenario_args(p):
     p.add_argument("scenario", metavar="NAME|FILE.toml",
                    help="built-in scenario name or path of a scenario TOML file")
     p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
-                   help="override a dotted key with a TOML value, e.g. "
+                   help="override a dotted key with one TOML value, e.g. "
                    "--set craft.mass=[100.0,400.0] (repeatable)")
+    p.add_argument("--unset", metavar="KEY", action="append", default=[],
+                   help="remove a dotted key, which then takes its default (if any), "
+                   "e.g. --unset control.C1 --unset control.C2 --set control.n=12.0 "
+                   "--set control.alpha=2.28 (repeatable; applied before --set)")
+
+
+def _set_value(key, text):
+    """The one TOML value of ``--set KEY=TEXT``; anything more is refused."""
+    # "v = TEXT" parsed as a document would let a newline smuggle in more keys or
+    # tables ("1\n[orbit]\nomega = 1"), silently dropped or applied elsewhere
+    if "\n" in text or "\r" in text:
+        raise ScenarioError(key, "--set takes one value on one line", text)
+    try:
+        doc = tomllib.loads(f"v = {text.strip()}")
+    except tomllib.TOMLDecodeError:
+        raise ScenarioError(key, "not a TOML value (quote strings: "
+                            "--set simulation.dynamics='\"inertial\"')", text) from None
+    if list(doc) != ["v"]:
+        raise ScenarioError(key, "--set takes exactly one TOML value", text)
+    return doc["v"]
 
 
 def _load(args):
@@ -75,12 +99,9 @@ def _load(args):
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise ScenarioError("--set", "expected KEY=VALUE", item)
-        try:
-            changes[key.strip()] = tomllib.loads(f"v = {value.strip()}")["v"]
-        except tomllib.TOMLDecodeError:
-            raise ScenarioError(key.strip(), "not a TOML value (quote strings: "
-                                "--set simulation.dynamics='\"inertial\"')", value) from None
-    return scenario.replace(changes) if changes else scenario
+        changes[key.strip()] = _set_value(key.strip(), value)
+    remove = [key.strip() for key in args.unset]
+    return scenario.replace(changes, remove=remove) if changes or remove else scenario
 
 
 def _print_warnings(caught):
@@ -100,14 +121,11 @@ def cmd_scenarios(args):
 
 
 def cmd_show(args):
-    from ..scenario import builtin_text, load_scenario
+    from ..scenario import load_scenario, scenario_text
 
-    if args.resolved:
-        print(load_scenario(args.name).to_toml(), end="")
-    else:
-        text = builtin_text(args.name)
-        load_scenario(args.name)  # validate before showing
-        print(text, end="")
+    scenario = load_scenario(args.name)              # validate before showing
+    text = scenario.to_toml() if args.resolved else scenario_text(args.name)[0]
+    print(text, end="" if text.endswith("\n") else "\n")
     return 0
 
 

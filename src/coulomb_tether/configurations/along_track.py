@@ -47,19 +47,18 @@ decoupled = {"phi": (4, 5)}        #: decoupled mode -> state indices
 
 def control_fields():
     """The [control] keys of this configuration (nondimensional gains)."""
-    from ..fields import Field
+    from ..fields import GAIN_LIMIT, gain
 
-    opt = dict(default=None)
     return {
-        "C1": Field("float", doc="stiffness gain C1~ = C1/Omega^2 (Eq. 5.10)", **opt),
-        "C2": Field("float", doc="damping gain C2~ = C2/Omega (Eq. 5.10)", **opt),
-        "K1": Field("float", doc="in-plane thrust gain K1~ = K1/Omega^2 (Eq. 5.14)", **opt),
-        "K2": Field("float", doc="out-of-plane rate thrust gain K2~ = K2/Omega (Eq. 5.21)",
-                    **opt),
-        "n1": Field("float", doc="gain design C1~ = n1 (Eq. 5.18)", **opt),
-        "alpha1": Field("float", check="positive",
-                        doc="gain design C2~ = alpha1 sqrt(n1) (Eq. 5.19)", **opt),
-        "n2": Field("float", doc="gain design K1~ = n2 (Eq. 5.20)", **opt),
+        "C1": gain("stiffness gain C1~ = C1/Omega^2 (Eq. 5.10)"),
+        "C2": gain("damping gain C2~ = C2/Omega (Eq. 5.10)"),
+        "K1": gain("in-plane thrust gain K1~ = K1/Omega^2 (Eq. 5.14)"),
+        "K2": gain("out-of-plane rate thrust gain K2~ = K2/Omega (Eq. 5.21)"),
+        "n1": gain("gain design C1~ = n1 (Eq. 5.18)", lo=0.0, hi=GAIN_LIMIT,
+                   why="n1 >= 0 so that alpha1 sqrt(n1) is real, Eq. 5.19"),
+        "alpha1": gain("gain design C2~ = alpha1 sqrt(n1) (Eq. 5.19)", lo=0.0, hi=100.0,
+                       bounds="(]", why="a positive damping design factor"),
+        "n2": gain("gain design K1~ = n2 (Eq. 5.20)"),
     }
 
 
@@ -100,9 +99,6 @@ def check_scenario(data):
     if "K2" not in control:
         raise ScenarioError("control.K2", "missing required key (thruster gain of "
                             "Eq. 5.21)")
-    if design and control["n1"] < 0:
-        raise ScenarioError("control.n1", "must be non-negative so that alpha1 sqrt(n1) "
-                            "is real (Eq. 5.19)", control["n1"])
 
 
 def gains(control):

@@ -153,13 +153,26 @@ def initial_fields_for(angle_names):
     angle_names : tuple of str
         The configuration's two angle names.
     """
+    import math
+
     from ..fields import Field
 
+    half = math.pi / 2
+    # the angles are deviations: kept below the Euler-angle singularity at pi/2
+    ranges = {"dL": dict(lo=-1e6, hi=1e6, why="separation deviation"),
+              "dL_rate": dict(lo=-100.0, hi=100.0, why="separation rate deviation"),
+              "angle": dict(lo=-half, hi=half, bounds="()",
+                            why="a deviation, below the Euler-angle singularity"),
+              "angle_rate": dict(lo=-0.1, hi=0.1, why="an angular rate deviation, "
+                                 "0.1 rad/s is 1400 times the GEO rate")}
     fields = {}
     for key, unit in (("dL", "m"),) + tuple((a, "rad") for a in angle_names):
-        fields[key] = Field("float", default=0.0, unit=unit, doc=f"initial {key}")
+        kind = "dL" if key == "dL" else "angle"
+        doc = (f"initial {key}" if key != "dL" else
+               "initial dL (L0 + dL above r1 + r2, dL at most L0)")
+        fields[key] = Field("float", default=0.0, unit=unit, doc=doc, **ranges[kind])
         fields[f"{key}_rate"] = Field("float", default=0.0, unit=f"{unit}/s",
-                                      doc=f"initial d({key})/dt")
+                                      doc=f"initial d({key})/dt", **ranges[f"{kind}_rate"])
     return fields
 
 

@@ -47,18 +47,18 @@ decoupled = {"dL": (4, 5)}         #: decoupled mode -> state indices
 
 def control_fields():
     """The [control] keys of this configuration (nondimensional gains)."""
-    from ..fields import Field
+    from ..fields import GAIN_LIMIT, gain
 
-    opt = dict(default=None)
     return {
-        "C1": Field("float", doc="stiffness gain C1~ = C1/Omega^2 (Eq. 5.23)", **opt),
-        "C2": Field("float", doc="damping gain C2~ = C2/Omega (Eq. 5.23)", **opt),
-        "K1": Field("float", doc="phi thrust gain K1~ = K1/Omega^2 (Eq. 5.26)", **opt),
-        "K2": Field("float", doc="theta thrust gain K2~ = K2/Omega^2 (Eq. 5.25)", **opt),
-        "K3": Field("float", doc="phi rate thrust gain K3~ = K3/Omega (Eq. 5.26)", **opt),
-        "n": Field("float", doc="gain design K1~ = n (Eq. 5.31)", **opt),
-        "alpha": Field("float", check="positive",
-                       doc="gain design K3~ = alpha sqrt(n - 1) (Eq. 5.32)", **opt),
+        "C1": gain("stiffness gain C1~ = C1/Omega^2 (Eq. 5.23)"),
+        "C2": gain("damping gain C2~ = C2/Omega (Eq. 5.23)"),
+        "K1": gain("phi thrust gain K1~ = K1/Omega^2 (Eq. 5.26)"),
+        "K2": gain("theta thrust gain K2~ = K2/Omega^2 (Eq. 5.25)"),
+        "K3": gain("phi rate thrust gain K3~ = K3/Omega (Eq. 5.26)"),
+        "n": gain("gain design K1~ = n (Eq. 5.31)", lo=1.0, hi=GAIN_LIMIT,
+                  why="n >= 1 so that alpha sqrt(n - 1) is real, Eq. 5.32"),
+        "alpha": gain("gain design K3~ = alpha sqrt(n - 1) (Eq. 5.32)", lo=0.0, hi=100.0,
+                      bounds="(]", why="a positive damping design factor"),
     }
 
 
@@ -84,9 +84,6 @@ def check_scenario(data):
         if key not in control:
             what = " (thruster gain of Eq. 5.25-5.26)" if key[0] == "K" else ""
             raise ScenarioError(f"control.{key}", f"missing required key{what}")
-    if design and control["n"] < 1:
-        raise ScenarioError("control.n", "must be at least 1 so that alpha sqrt(n - 1) "
-                            "is real (Eq. 5.32)", control["n"])
 
 
 def gains(control):

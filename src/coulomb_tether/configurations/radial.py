@@ -32,14 +32,15 @@ decoupled = {"theta": (4, 5)}      #: decoupled mode -> state indices
 
 def control_fields():
     """The [control] keys of this configuration (nondimensional gains)."""
-    from ..fields import Field
+    from ..fields import GAIN_LIMIT, Field, gain
 
-    opt = dict(default=None)
     return {
-        "C1": Field("float", doc="stiffness gain C1~ = C1/Omega^2 (Eq. 4.18)", **opt),
-        "C2": Field("float", doc="damping gain C2~ = C2/Omega (Eq. 4.18)", **opt),
-        "n": Field("float", check="positive", doc="gain design C1~ = n (Eq. 4.46)", **opt),
-        "alpha": Field("float", check="positive", doc="gain design C2~ = alpha sqrt(n - 9) (Eq. 4.47)", **opt),
+        "C1": gain("stiffness gain C1~ = C1/Omega^2 (Eq. 4.18)"),
+        "C2": gain("damping gain C2~ = C2/Omega (Eq. 4.18)"),
+        "n": gain("gain design C1~ = n (Eq. 4.46)", lo=9.0, hi=GAIN_LIMIT, bounds="(]",
+                  why="n > 9 so that alpha sqrt(n - 9) is real, Eq. 4.46-4.47"),
+        "alpha": gain("gain design C2~ = alpha sqrt(n - 9) (Eq. 4.47)", lo=0.0, hi=100.0,
+                      bounds="(]", why="a positive damping design factor"),
         "reference_charge": Field("str", default="linearized", check=("linearized", "exact"),
                                   doc="Q_ref of Eq. 4.7 or of the exact nonlinear equilibrium"),
     }
@@ -51,7 +52,10 @@ def initial_fields():
 
 
 def check_scenario(data):
-    """Cross-field checks: the gains are given either as (C1, C2) or as (n, alpha)."""
+    """Cross-field checks: the gains are given either as (C1, C2) or as (n, alpha).
+
+    The range of each gain (n > 9 included) is declared by :func:`control_fields`.
+    """
     from ..errors import ScenarioError
 
     control = data["control"]
@@ -67,9 +71,6 @@ def check_scenario(data):
         raise ScenarioError("control.C1", "missing required key (or give n and alpha)")
     if missing:
         raise ScenarioError(f"control.{missing[0]}", "missing required key")
-    if design and control["n"] <= 9:
-        raise ScenarioError("control.n", "must exceed 9 so that alpha sqrt(n - 9) is "
-                            "real (Eq. 4.46-4.47)", control["n"])
 
 
 def gains(control):

@@ -5,6 +5,7 @@
 sample times, and the unit conversions back to SI.
 """
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -122,6 +123,86 @@ def initial_offsets(config, initial, l0, omega, m1, m2):
     return y0
 
 
+def _probes(scenario):
+    """The derived quantities of the setup, each with the key it comes from.
+
+    In the order :func:`build` computes them; the first that is not finite names the
+    key to blame.
+    """
+    config = get_configuration(scenario.configuration)
+    m1, m2 = scenario.craft.mass
+    l0, omega, mu = scenario.reference.L0, scenario.orbit.omega, scenario.orbit.mu
+    data = scenario.to_dict()
+    yield "craft.mass", "mass ratios", lambda: (m1 / (m1 + m2), m2 / (m1 + m2))
+    yield "orbit.omega", "chief orbit radius (with orbit.mu)", \
+        lambda: constants.chief_radius(omega, mu)
+    yield "reference.L0", "chief orbit radius in units of L0", \
+        lambda: constants.chief_radius(omega, mu) / l0
+    yield "reference.L0", "charge unit Q0 (with craft.mass and orbit.omega)", \
+        lambda: 1.0 / charge_unit(m1, m2, l0, omega)
+    yield "plasma.debye_length", "inverse screening factor at L0", \
+        lambda: 1.0 / screening_factor(scenario)
+    yield "control", "reference charge Q_ref / Q0", \
+        lambda: reference_charge(scenario) / charge_unit(m1, m2, l0, omega)
+    yield "control", "gains", lambda: [v / screening_factor(scenario)
+                                       for v in config.gains(data["control"]).values()]
+    if data.get("srp", {}).get("enabled", False):
+        from ..perturbations import srp_accelerations
+
+        yield "srp", "solar radiation pressure accelerations in units of Omega^2 L0", \
+            lambda: np.concatenate(srp_accelerations(data["srp"], (m1, m2))) / (omega**2 * l0)
+    yield "initial", "initial state", \
+        lambda: initial_offsets(config, data["initial"], l0, omega, m1, m2)
+    yield "simulation.duration", "final time Omega t", \
+        lambda: scenario.simulation.duration * omega
+
+
+def _finite(value):
+    try:
+        return bool(np.all(np.isfinite(np.asarray(value, dtype=float))))
+    except (TypeError, ValueError, OverflowError):
+        return False
+
+
+def _keyed(build):
+    """Map every numerical failure of ``build`` to the scenario key it comes from.
+
+    The scenario's ranges keep each input physical, but should a combination still
+    overflow or divide by zero, the user gets the key, never a bare ``OverflowError``
+    or a NaN parameter handed silently to the engine.
+    """
+    from ..errors import ScenarioError
+
+    def blame(scenario, cause):
+        for key, what, compute in _probes(scenario):
+            try:
+                ok = _finite(compute())
+            except (ArithmeticError, ValueError):
+                ok = False
+            if not ok:
+                return ScenarioError(key, f"gives a non-finite {what}: the inputs are "
+                                     "beyond what double precision can hold")
+        return ScenarioError("scenario", "the setup gives a non-finite parameter "
+                             f"({cause or 'NaN or inf'})")
+
+    @functools.wraps(build)
+    def checked(scenario):
+        try:
+            problem = build(scenario)
+        except ScenarioError:
+            raise
+        except (ArithmeticError, ValueError) as exc:
+            raise blame(scenario, exc) from None
+        derived = (problem.p, problem.y0, problem.tau, problem.q0, problem.q_ref,
+                   problem.screening, list(problem.gains.values()))
+        if not all(_finite(v) for v in derived):
+            raise blame(scenario, None)
+        return problem
+
+    return checked
+
+
+@_keyed
 def build(scenario):
     """Resolve ``scenario`` into a :class:`Problem`."""
     config = get_configuration(scenario.configuration)
