@@ -84,3 +84,48 @@ def test_thruster_configuration_ensemble_reports_thrusts():
                            atol=1e-12 * np.abs(ref).max()), var
     assert "F2" not in ens and ens.F1.attrs["units"] == "N"
     assert np.abs(ens.F1.values).max() > 0
+
+
+def test_each_run_passes_the_single_run_checks(short):
+    # run 1 starts in contact: refused up front, with the single run's message
+    with pytest.raises(ScenarioError) as single:
+        short.replace({"initial.dL": -24.2})
+    with pytest.raises(ScenarioError) as ens:
+        simulate_ensemble(short, {"initial.dL": [0.1, -24.2, 0.3]})
+    assert ens.value.key == single.value.key == "initial.dL"
+    assert str(ens.value) == f"{single.value} (ensemble run 1)"
+    with pytest.raises(ScenarioError, match=r"^initial\.theta = 2\.0: must lie in .*"
+                                            r"\(ensemble run 0\)$"):
+        simulate_ensemble(short, {"initial.theta": [2.0]})
+
+
+@pytest.mark.parametrize("kwargs, key", [
+    ({"threads": "2"}, "threads"), ({"threads": 1.5}, "threads"),
+    ({"threads": True}, "threads"), ({"threads": 0}, "threads"),
+    ({"chunk": 2.0}, "chunk"), ({"tail": "0.1"}, "tail"), ({"tail": 0.0}, "tail"),
+    ({"reduce": ["none"]}, "reduce"), ({"max_bytes": -1}, "max_bytes"),
+    ({"progress": "yes"}, "progress"),
+])
+def test_argument_errors_name_the_argument(short, kwargs, key):
+    with pytest.raises(ScenarioError) as info:
+        simulate_ensemble(short, {"initial.dL": [0.1]}, **kwargs)
+    assert info.value.key == key
+
+
+@pytest.mark.parametrize("initial, key", [
+    ([0.1, 0.2], "initial"), ({5: [0.1]}, "initial"), ({"initial.dL": ["a"]}, "initial.dL"),
+    ({"initial.dL": [True, False]}, "initial.dL"), ({"initial.dL": [10**400]}, "initial.dL"),
+    ({"initial.dL": 0.1}, "initial.dL"),
+])
+def test_bad_initial_arrays_name_the_key(short, initial, key):
+    with pytest.raises(ScenarioError) as info:
+        simulate_ensemble(short, initial)
+    assert info.value.key == key
+
+
+def test_freespace_scenarios_are_refused():
+    with pytest.raises(ScenarioError) as info:
+        simulate_ensemble("freespace-equal-mass", {"initial.dL": [0.1]})
+    assert info.value.key == "configuration"
+    with pytest.raises(ScenarioError, match="^configuration"):
+        simulate("freespace-equal-mass")

@@ -147,9 +147,10 @@ def srp_offsets(scenario):
 
     Returns
     -------
-    dict
+    dict or None
         Deviation name -> offset (m or rad), e.g. ``{"psi": 0.0, "dL": 0.0,
-        "phi": -0.0255}`` for the along-track scenario of Sec. 5.4.3.
+        "phi": -0.0255}`` for the along-track scenario of Sec. 5.4.3; None, with a
+        warning, when the closed loop is singular (no steady state).
     """
     from .configurations import get_configuration
     from .perturbations import (constant_offsets, disturbance_input,
@@ -160,5 +161,13 @@ def srp_offsets(scenario):
     g = config.gains(scenario.to_dict()["control"])
     a1, a2 = srp_accelerations(scenario.to_dict()["srp"], scenario.craft.mass)
     model = config.linear_model(l0, g)
-    return constant_offsets(model.A, disturbance_input(config, l0),
-                            relative_disturbance(a1, a2, omega), model.states)
+    try:
+        return constant_offsets(model.A, disturbance_input(config, l0),
+                                relative_disturbance(a1, a2, omega), model.states)
+    except np.linalg.LinAlgError:
+        # gains with a closed-loop eigenvalue at 0 have no steady state to report
+        import warnings
+
+        warnings.warn("the closed loop has an eigenvalue at 0: no steady state under "
+                      "the SRP disturbance, so no srp_offsets", RuntimeWarning, stacklevel=2)
+        return None

@@ -17,6 +17,7 @@ import numbers
 import os
 import re
 import stat
+import sys
 import tomllib
 from collections.abc import Mapping
 from importlib import resources
@@ -646,6 +647,9 @@ def _parse(text, source):
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(str(source), f"not a valid TOML file ({exc})") from None
+    except ValueError:                  # Python's limit on the digits of an integer
+        raise ScenarioError(str(source), "not a valid TOML file (an integer with more "
+                            f"than {sys.get_int_max_str_digits()} digits)") from None
 
 
 def builtin_text(name):

@@ -85,6 +85,9 @@ def _set_value(key, text):
     except tomllib.TOMLDecodeError:
         raise ScenarioError(key, "not a TOML value (quote strings: "
                             "--set simulation.dynamics='\"inertial\"')", text) from None
+    except ValueError:                  # Python's limit on the digits of an integer
+        raise ScenarioError(key, "is an integer with more than "
+                            f"{sys.get_int_max_str_digits()} digits", text) from None
     if list(doc) != ["v"]:
         raise ScenarioError(key, "--set takes exactly one TOML value", text)
     return doc["v"]

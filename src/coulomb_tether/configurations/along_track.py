@@ -82,20 +82,21 @@ def check_scenario(data):
     control = data["control"]
     for key, design in _DESIGN.items():
         if key in control and design in control:
-            raise ScenarioError(f"control.{design}", f"give either {key} or {design}, "
-                                "not both")
+            raise ScenarioError(f"control.{design}", f"give either control.{key} or "
+                                f"control.{design}, not both")
     direct = [k for k in ("C1", "C2") if k in control]
     design = [k for k in ("n1", "alpha1") if k in control]
     if direct and design:
         raise ScenarioError(f"control.{design[0]}", "give the charge gains either as "
-                            "C1, C2 or as n1, alpha1, not both")
+                            "control.C1, control.C2 or as control.n1, control.alpha1, "
+                            "not both")
     pair = ("n1", "alpha1") if design else ("C1", "C2")
     for key in pair:
         if key not in control:
             raise ScenarioError(f"control.{key}", "missing required key")
     if "K1" not in control and "n2" not in control:
         raise ScenarioError("control.K1", "missing required key (thruster gain of "
-                            "Eq. 5.14; or give n2)")
+                            "Eq. 5.14; or give control.n2)")
     if "K2" not in control:
         raise ScenarioError("control.K2", "missing required key (thruster gain of "
                             "Eq. 5.21)")

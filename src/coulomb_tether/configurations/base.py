@@ -235,8 +235,11 @@ def steady_state_offsets(config, l_ref, g, d=None):
     dict
         ``dL`` (m) and the configuration's two angles (rad).
     """
+    names = ("dL",) + tuple(config.angles)
+    if d is None or not np.any(d):
+        # undisturbed, the reference is an equilibrium whatever the gains; no solve, so
+        # gains that make A singular (e.g. C1~ = 0 along-track) still get an answer
+        return dict.fromkeys(names, 0.0)
     model = build_linear_model(config, l_ref, g)
-    d = np.zeros(len(config.states)) if d is None else np.asarray(d, dtype=float)
-    x = -np.linalg.solve(model.A, d)
-    return {name: float(x[config.states.index(name)]) + 0.0
-            for name in ("dL",) + tuple(config.angles)}
+    x = -np.linalg.solve(model.A, np.asarray(d, dtype=float))
+    return {name: float(x[config.states.index(name)]) + 0.0 for name in names}

@@ -78,8 +78,9 @@ def check_scenario(data):
     direct = [k for k in ("K1", "K3") if k in control]
     design = [k for k in ("n", "alpha") if k in control]
     if direct and design:
-        raise ScenarioError(f"control.{design[0]}", "give the phi gains either as K1, K3 "
-                            "or as n, alpha, not both")
+        raise ScenarioError(f"control.{design[0]}", "give the phi gains either as "
+                            "control.K1, control.K3 or as control.n, control.alpha, "
+                            "not both")
     for key in ("C1", "C2", "K2") + (("n", "alpha") if design else ("K1", "K3")):
         if key not in control:
             what = " (thruster gain of Eq. 5.25-5.26)" if key[0] == "K" else ""

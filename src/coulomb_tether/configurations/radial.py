@@ -62,13 +62,14 @@ def check_scenario(data):
     direct = [k for k in ("C1", "C2") if k in control]
     design = [k for k in ("n", "alpha") if k in control]
     if direct and design:
-        raise ScenarioError(f"control.{design[0]}", "give the gains either as C1, C2 or "
-                            "as n, alpha, not both")
+        raise ScenarioError(f"control.{design[0]}", "give the gains either as control.C1, "
+                            "control.C2 or as control.n, control.alpha, not both")
     given = direct or design
     pair = ("C1", "C2") if direct else ("n", "alpha")
     missing = [k for k in pair if k not in control]
     if not given:
-        raise ScenarioError("control.C1", "missing required key (or give n and alpha)")
+        raise ScenarioError("control.C1", "missing required key (or give control.n and "
+                            "control.alpha)")
     if missing:
         raise ScenarioError(f"control.{missing[0]}", "missing required key")
 
