@@ -464,3 +464,30 @@ def test_setup_overflow_is_mapped_to_its_key(table41):
             build(raw)
         assert info.value.key == f"{table}.{key}" and "non-finite" in str(info.value)
     assert build(table41).p.size > 0
+
+
+def test_toml_integers_past_pythons_digit_limit(tmp_path, run_cli, table41):
+    path = _write(tmp_path, table41, {"simulation.samples": 1})
+    path.write_text(path.read_text().replace("samples = 1", "samples = 1" + "0" * 5000))
+    with pytest.raises(ScenarioError, match="more than 4300 digits"):
+        load_scenario(path)
+    code, _, err = run_cli("analyze", "radial-regulation", "--set",
+                           "initial.dL=" + "1" * 5000)
+    assert "digits" in _one_line_exit_2(code, err, "initial.dL")
+
+
+def test_gains_with_a_singular_closed_loop_still_analyse():
+    """C1~ = C2~ = 0 along-track: a zero eigenvalue, so no steady state under SRP."""
+    import json
+    import warnings
+
+    from coulomb_tether import analyze
+
+    scn = load_scenario("along-track-srp").replace({"control.C1": 0.0, "control.C2": 0.0})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        d = analyze(scn).to_dict()
+    assert any("eigenvalue at 0" in str(w.message) for w in caught)
+    assert "srp_offsets" not in d and d["steady_state_offsets"]["dL"] == 0.0
+    assert min(abs(complex(*e)) for e in d["eigenvalues"]) < 1e-12
+    json.dumps(d, allow_nan=False)
