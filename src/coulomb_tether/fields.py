@@ -69,6 +69,13 @@ class Field:
     bounds: str = "[]"
     why: str = ""
 
+    def __post_init__(self):
+        # the old check="positive" / "nonnegative" said less than a range: refuse it
+        # loudly, so that a field declared the old way cannot slip through unchecked
+        if self.check is not None and not isinstance(self.check, tuple):
+            raise TypeError(f"Field check={self.check!r}: numeric fields declare lo, hi "
+                            "and bounds; check is the tuple of a str field's values")
+
     @property
     def numeric(self):
         """Whether the field holds numbers (float, int or pair)."""
