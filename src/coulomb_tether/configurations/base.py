@@ -153,13 +153,26 @@ def initial_fields_for(angle_names):
     angle_names : tuple of str
         The configuration's two angle names.
     """
+    import math
+
     from ..fields import Field
 
+    half = math.pi / 2
+    # the angles are deviations: kept below the Euler-angle singularity at pi/2
+    ranges = {"dL": dict(lo=-1e6, hi=1e6, why="separation deviation"),
+              "dL_rate": dict(lo=-100.0, hi=100.0, why="separation rate deviation"),
+              "angle": dict(lo=-half, hi=half, bounds="()",
+                            why="a deviation, below the Euler-angle singularity"),
+              "angle_rate": dict(lo=-0.1, hi=0.1, why="an angular rate deviation, "
+                                 "0.1 rad/s is 1400 times the GEO rate")}
     fields = {}
     for key, unit in (("dL", "m"),) + tuple((a, "rad") for a in angle_names):
-        fields[key] = Field("float", default=0.0, unit=unit, doc=f"initial {key}")
+        kind = "dL" if key == "dL" else "angle"
+        doc = (f"initial {key}" if key != "dL" else
+               "initial dL (L0 + dL above r1 + r2, dL at most L0)")
+        fields[key] = Field("float", default=0.0, unit=unit, doc=doc, **ranges[kind])
         fields[f"{key}_rate"] = Field("float", default=0.0, unit=f"{unit}/s",
-                                      doc=f"initial d({key})/dt")
+                                      doc=f"initial d({key})/dt", **ranges[f"{kind}_rate"])
     return fields
 
 
@@ -222,8 +235,11 @@ def steady_state_offsets(config, l_ref, g, d=None):
     dict
         ``dL`` (m) and the configuration's two angles (rad).
     """
+    names = ("dL",) + tuple(config.angles)
+    if d is None or not np.any(d):
+        # undisturbed, the reference is an equilibrium whatever the gains; no solve, so
+        # gains that make A singular (e.g. C1~ = 0 along-track) still get an answer
+        return dict.fromkeys(names, 0.0)
     model = build_linear_model(config, l_ref, g)
-    d = np.zeros(len(config.states)) if d is None else np.asarray(d, dtype=float)
-    x = -np.linalg.solve(model.A, d)
-    return {name: float(x[config.states.index(name)]) + 0.0
-            for name in ("dL",) + tuple(config.angles)}
+    x = -np.linalg.solve(model.A, np.asarray(d, dtype=float))
+    return {name: float(x[config.states.index(name)]) + 0.0 for name in names}
