@@ -62,6 +62,14 @@ CASES = {
         "plasma.screening": "yukawa", "initial.dL_rate": 1e-5,
         "initial.psi_rate": 2e-6, "initial.phi_rate": -1e-6}),
     "radial-unequal-design": _design_gains_radial,
+    # unequal masses in vacuum: the lean lane kernel (charge only, vacuum), whose mass
+    # weights equal masses cannot tell apart
+    "radial-unequal-vacuum": lambda: load_scenario("radial-regulation").replace({
+        "craft.mass": [100.0, 400.0]}),
+    # the Sun off the chief's initial radial: both in-plane SRP components non-zero,
+    # at a distance other than 1 AU (the inverse-square law)
+    "along-track-srp-sun": lambda: load_scenario("along-track-srp").replace({
+        "srp.sun_azimuth": 0.6, "srp.distance": 1.3}),
 }
 DYNAMICS = ("relative", "inertial")
 
@@ -106,6 +114,10 @@ along-track-unequal   relative 2e-11 5e-10 1e-11 2e-12 1e-09 1e-09 1e-09 2e-12 1
 along-track-unequal   inertial 2e-08 5e-07 2e-08 2e-09 1e-06 1e-06 1e-06     - 2e-07 5e-08
 radial-unequal-design relative 1e-11 5e-10 1e-11 5e-12 5e-11 5e-11 5e-11 1e-12
 radial-unequal-design inertial 2e-08 5e-07 5e-08 5e-09 1e-07 1e-07 1e-07     -
+radial-unequal-vacuum relative 1e-11 2e-10 1e-11 5e-12 5e-11 5e-11 5e-11 1e-12
+radial-unequal-vacuum inertial 5e-08 1e-06 2e-08 5e-09 1e-07 1e-07 1e-07     -
+along-track-srp-sun   relative 5e-11 2e-09 5e-11 5e-12 5e-09 5e-09 5e-09 1e-09 5e-10 1e-10
+along-track-srp-sun   inertial 5e-08 1e-06 5e-08 1e-09 1e-06 1e-06 1e-06     - 5e-07 5e-08
 """
 
 

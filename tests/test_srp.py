@@ -32,7 +32,9 @@ def test_acceleration_magnitude_and_direction():
     assert a @ s < 0 and np.allclose(np.cross(a, s), 0, rtol=0, atol=1e-22)
     assert s[2] == pytest.approx(math.sin(EPS), rel=1e-15) and s[2] > 0   # +orbit-normal
     # inverse square in the Sun distance (AU)
-    assert np.allclose(srp_acceleration(1.0, 150.0, distance=2.0), a / 4, rtol=1e-15)
+    # (atol = 0: np.allclose's default atol of 1e-8 would swallow |a| = 4e-8 m/s^2)
+    np.testing.assert_allclose(srp_acceleration(1.0, 150.0, distance=2.0), a / 4,
+                               rtol=1e-15, atol=0)
 
 
 def test_engine_parameters_units():
