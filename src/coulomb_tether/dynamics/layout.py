@@ -20,7 +20,7 @@ Q_REF = 3
 C1 = 4
 #: damping gain C2~ of the charge feedback (Debye compensation included)
 C2 = 5
-#: reference length / L0
+#: initial reference length / L0 (1: the length unit); L_ref(tau) follows the profile
 L_REF = 6
 #: L0 / lambda_d (0: vacuum)
 INV_DEBYE = 7
@@ -36,7 +36,23 @@ GAINS = 10
 PERTURB1 = 13
 #: the same for craft 2
 PERTURB2 = 16
+#: reference profile code (:data:`coulomb_tether.profiles.KINDS`: 0 constant)
+REF_KIND = 19
+#: manoeuvre rate K_L (L0 per tau)
+REF_RATE = 20
+#: ramp start and end, or the smooth transition centres (tau)
+REF_T0 = 21
+REF_T1 = 22
+#: smooth transition widths sigma (tau)
+REF_SIG0 = 23
+REF_SIG1 = 24
+#: 1.0: the reference charge carries the L''_ref term (Eq. 8.11)
+FEEDFORWARD = 25
+#: 1.0: the controller divides its charge by the screening factor at L_ref(tau)
+COMPENSATE = 26
+#: charge-product limit q_max^2 / Q0 (0: no limit)
+Q_MAX = 27
 #: length of the parameter vector
-NPARAM = 19
+NPARAM = 28
 #: entries the lean (charge-only, vacuum) lane right-hand side reads: RN..L_REF
 NLEAN = L_REF + 1
