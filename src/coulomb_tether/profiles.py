@@ -245,3 +245,24 @@ def sigma_min(rate, L, m1, m2, omega, q_max, k_c=None):
     k_c = K_C if k_c is None else k_c
     Q = q_max * q_max
     return abs(rate) / (6.0 * omega**2 * L + 2.0 * k_c * Q * (m1 + m2) / (m1 * m2 * L * L))
+
+
+def from_scenario(scenario):
+    """The :class:`Profile` of a scenario's ``[reference]`` table.
+
+    Parameters
+    ----------
+    scenario : coulomb_tether.scenario.Scenario
+
+    Returns
+    -------
+    Profile
+    """
+    ref = scenario.reference
+    kind = ref.get("kind", "constant")
+    L0 = float(ref.L0)
+    if kind == "constant":
+        return Profile("constant", L0, L0)
+    sigma = tuple(ref.get("sigma", (0.0, 0.0))) if kind == "smooth" else (0.0, 0.0)
+    return Profile(kind, L0, float(ref.L1), float(ref.get("start", 0.0)),
+                   float(ref.duration), sigma)
