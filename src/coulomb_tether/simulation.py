@@ -42,8 +42,9 @@ def observe_nonlinear(problem, y):
     """
     y = np.ascontiguousarray(y, dtype=float)
     flat = y.reshape(-1, 12)
+    tau = np.ascontiguousarray(np.broadcast_to(problem.tau, y.shape[:-1]).reshape(-1))
     ch = np.empty((flat.shape[0], NCHAN))
-    observe(flat, problem.p, *problem.masses, problem.l0, problem.q0, problem.omega, ch)
+    observe(tau, flat, problem.p, *problem.masses, problem.l0, problem.q0, problem.omega, ch)
     return named(problem, ch.reshape(y.shape[:-1] + (NCHAN,)))
 
 

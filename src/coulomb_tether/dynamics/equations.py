@@ -28,10 +28,10 @@ import math
 import numpy as np
 from numba import njit
 
-from ..control import charge_feedback, thrust_feedback
+from ..control import charge_feedback, commanded_charge, thrust_feedback
 from ..screening import screening_factor
-from .layout import (C1, C2, CONFIG, INV_DEBYE, L_REF, NLEAN, PERTURB1, PERTURB2, Q_REF,
-                     RN, W1, W2, YUKAWA)
+from .layout import (C1, C2, CONFIG, INV_DEBYE, L_REF, NLEAN, PERTURB1, PERTURB2, Q_MAX,
+                     Q_REF, REF_KIND, RN, W1, W2, YUKAWA)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -52,8 +52,10 @@ def gravity_difference(x, y, z, Rn):
 def separation_and_charge(dx, dy, dz, ddx, ddy, ddz, l_ref, q_ref, c1, c2):
     """``(L, Q)``: the separation and the commanded charge product for r and r'.
 
-    Scalars in, scalars out, so that the single-run and the lane right-hand sides
-    share it (a helper taking arrays would add reference counting in the lanes).
+    The lean lanes' specialisation of :func:`coulomb_tether.control.commanded_charge`
+    to a constant reference without charge limit (the same expressions in the same
+    order, so both give the same bits; tests/test_lanes.py holds them equal). Scalars
+    in, scalars out: a helper taking arrays would add reference counting in the lanes.
     """
     L = math.sqrt(dx * dx + dy * dy + dz * dz)
     Ld = (dx * ddx + dy * ddy + dz * ddz) / L
@@ -61,10 +63,14 @@ def separation_and_charge(dx, dy, dz, ddx, ddy, ddz, l_ref, q_ref, c1, c2):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def coulomb_scale(dx, dy, dz, ddx, ddy, ddz, p):
-    """Coulomb acceleration factor ``Q f(L) / L^3`` for r = rho1 - rho2 (and r')."""
-    L, Q = separation_and_charge(dx, dy, dz, ddx, ddy, ddz, p[L_REF], p[Q_REF], p[C1],
-                                 p[C2])
+def coulomb_scale(t, dx, dy, dz, ddx, ddy, ddz, p):
+    """Coulomb acceleration factor ``Q f(L) / L^3`` at ``t`` for r = rho1 - rho2 (and r').
+
+    ``Q`` is the commanded charge (:func:`coulomb_tether.control.commanded_charge`:
+    time-varying reference, compensation, charge limit); ``f`` the plasma's screening.
+    """
+    L = math.sqrt(dx * dx + dy * dy + dz * dz)
+    Q = commanded_charge(t, L, (dx * ddx + dy * ddy + dz * ddz) / L, p)[0]
     if p[INV_DEBYE] != 0.0:
         Q *= screening_factor(L * p[INV_DEBYE], p[YUKAWA] != 0.0)
     return Q / (L * L * L)
@@ -99,7 +105,7 @@ def rhs_relative(t, y, p, dy):
     """Encke form in the rotating Hill frame: ``dy = f(t, y)``."""
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
     ddx, ddy, ddz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
-    s = coulomb_scale(dx, dyy, dz, ddx, ddy, ddz, p)
+    s = coulomb_scale(t, dx, dyy, dz, ddx, ddy, ddz, p)
     w1, w2 = p[W1], -p[W2]
     if p[CONFIG] == 0.0 and not _perturbed(p):
         # charge control only: the lean path (the general one below costs 3-4x more
@@ -108,7 +114,7 @@ def rhs_relative(t, y, p, dy):
         _relative_craft(y, 0, w1 * (s * dx), w1 * (s * dyy), w1 * (s * dz), p[RN], dy)
         _relative_craft(y, 6, w2 * (s * dx), w2 * (s * dyy), w2 * (s * dz), p[RN], dy)
         return
-    tx, ty, tz = thrust_feedback(dx, dyy, dz, ddx, ddy, ddz, p)
+    tx, ty, tz = thrust_feedback(t, dx, dyy, dz, ddx, ddy, ddz, p)
     e1x, e1y, e1z, e2x, e2y, e2z = _perturbations_hill(t, p)
     _relative_craft(y, 0, w1 * (s * dx + tx) + e1x, w1 * (s * dyy + ty) + e1y,
                     w1 * (s * dz + tz) + e1z, p[RN], dy)
@@ -125,8 +131,12 @@ LANES = 16
 
 @njit(cache=True, inline="always", error_model="numpy")
 def lean(p):
-    """True when ``p`` is charge control only, in vacuum: :func:`rhs_relative_lanes` applies."""
-    return p[CONFIG] == 0.0 and p[INV_DEBYE] == 0.0 and not _perturbed(p)
+    """True when :func:`rhs_relative_lanes` applies to ``p``.
+
+    Charge control only, in vacuum, about a constant reference with no charge limit.
+    """
+    return (p[CONFIG] == 0.0 and p[INV_DEBYE] == 0.0 and p[REF_KIND] == 0.0
+            and p[Q_MAX] == 0.0 and not _perturbed(p))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -215,7 +225,7 @@ def rhs_inertial(t, y, p, dy):
     """Cowell form of Eq. 4.48 in inertial axes: ``dy = f(t, y)``, mu = Rn^3."""
     dx, dyy, dz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
     ddx, ddy, ddz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
-    s = coulomb_scale(dx, dyy, dz, ddx, ddy, ddz, p)
+    s = coulomb_scale(t, dx, dyy, dz, ddx, ddy, ddz, p)
     w1, w2 = p[W1], -p[W2]
     mu = p[RN] ** 3
     k1, k2 = PERTURB1, PERTURB2
@@ -225,7 +235,7 @@ def rhs_inertial(t, y, p, dy):
         hx, hy = c * dx + sn * dyy, -sn * dx + c * dyy
         hvx = c * ddx + sn * ddy + hy           # Hill-frame rate: v_rot = v - w x r
         hvy = -sn * ddx + c * ddy - hx
-        ax, ay, tz = thrust_feedback(hx, hy, dz, hvx, hvy, ddz, p)
+        ax, ay, tz = thrust_feedback(t, hx, hy, dz, hvx, hvy, ddz, p)
         tx, ty = c * ax - sn * ay, sn * ax + c * ay
     else:
         tx, ty, tz = 0.0, 0.0, 0.0

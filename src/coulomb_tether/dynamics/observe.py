@@ -22,12 +22,14 @@ import numpy as np
 from numba import njit, prange
 
 from ..configurations.base import reduced_mass
-from ..control import charge_feedback, thrust_feedback
+from ..control import commanded_charge, thrust_feedback
+from ..profiles import reference_state
 from .engine import integrate_batch
 from .equations import LANES
-from .layout import C1, C2, CONFIG, L_REF, Q_REF, RN
+from .layout import CONFIG, RN
 
-CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset", "F1", "F2", "F3")
+CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset", "F1", "F2", "F3",
+            "L_ref", "L_ref_rate", "saturated")
 NCHAN = len(CHANNELS)
 
 
@@ -73,8 +75,8 @@ ANGLE_CODES = (0, 1, 2)
 
 
 @njit(cache=True, error_model="numpy")
-def observe_sample(y, p, m1, m2, l0, q0, omega, out):
-    """Observe one relative-form state ``y`` (12,) into the channels ``out`` (SI)."""
+def observe_sample(tau, y, p, m1, m2, l0, q0, omega, out):
+    """Observe the relative-form state ``y`` (12,) at ``tau`` into the channels ``out`` (SI)."""
     Rn = p[RN]
     M = m1 + m2
     rx, ry, rz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
@@ -100,11 +102,13 @@ def observe_sample(y, p, m1, m2, l0, q0, omega, out):
     L = math.sqrt(xr * xr + yr * yr + zr * zr)
     L_rate = (rx * vx + ry * vy + rz * vz) / math.sqrt(rx * rx + ry * ry + rz * rz)
     a1, a2 = angles(p[CONFIG], xr, yr, zr)
+    lr, lrd, _ = reference_state(tau, p)
     # the law the right-hand side applies, from the same exact L and L'
-    Q = charge_feedback(L, L_rate, p[L_REF], 0.0, p[Q_REF], p[C1], p[C2]) * q0
+    Qn, saturated = commanded_charge(tau, L, L_rate, p)
+    Q = Qn * q0
     q1 = math.sqrt(abs(Q))
     out[0] = L * l0
-    out[1] = (L - 1.0) * l0
+    out[1] = (L - lr) * l0
     out[2] = a1
     out[3] = a2
     out[4] = Q
@@ -114,7 +118,7 @@ def observe_sample(y, p, m1, m2, l0, q0, omega, out):
     # thrust of craft 1 along its exact body axes (N), as the simulation applies it:
     # the law acts on the chief-frame relative state, mu_red a_T is projected on b_i
     if p[CONFIG] != 0.0:
-        ax, ay, az = thrust_feedback(rx, ry, rz, vx, vy, vz, p)
+        ax, ay, az = thrust_feedback(tau, rx, ry, rz, vx, vy, vz, p)
         t1, t2 = angles(p[CONFIG], rx, ry, rz)
         b = body_axes(p[CONFIG], t1, t2)
         scale = reduced_mass(m1, m2) * omega * omega * l0
@@ -125,13 +129,16 @@ def observe_sample(y, p, m1, m2, l0, q0, omega, out):
         out[8] = 0.0
         out[9] = 0.0
         out[10] = 0.0
+    out[11] = lr * l0
+    out[12] = lrd * l0 * omega
+    out[13] = 1.0 if saturated else 0.0
 
 
 @njit(cache=True, error_model="numpy")
-def observe(y, p, m1, m2, l0, q0, omega, out):
-    """Observe every sample of ``y`` (k, 12) into ``out`` (k, channels)."""
+def observe(tau, y, p, m1, m2, l0, q0, omega, out):
+    """Observe every sample of ``y`` (k, 12) at times ``tau`` (k,) into ``out`` (k, channels)."""
     for k in range(y.shape[0]):
-        observe_sample(y[k], p, m1, m2, l0, q0, omega, out[k])
+        observe_sample(tau[k], y[k], p, m1, m2, l0, q0, omega, out[k])
 
 
 @njit(cache=True, error_model="numpy")
@@ -195,11 +202,11 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
                     continue
                 if inertial:
                     inertial_to_relative_sample(t_eval[j], buf[k - lo, j], P[k, RN], rel)
-                    observe_sample(rel, P[k], scales[0], scales[1], scales[2], scales[3],
-                                   scales[4], row)
-                else:
-                    observe_sample(buf[k - lo, j], P[k], scales[0], scales[1], scales[2],
+                    observe_sample(t_eval[j], rel, P[k], scales[0], scales[1], scales[2],
                                    scales[3], scales[4], row)
+                else:
+                    observe_sample(t_eval[j], buf[k - lo, j], P[k], scales[0], scales[1],
+                                   scales[2], scales[3], scales[4], row)
                 for c in range(NCHAN):
                     obs[k, c, j] = row[c]
 
