@@ -74,11 +74,24 @@ COMMON_TABLES = {
                  why="a small asteroid to the Sun (1.3e20)"),
     },
     "reference": {
-        "kind": Field("str", default="constant", check=("constant",),
-                      doc="reference length profile"),
-        "L0": _f(lo=1e-2, hi=1e6, unit="m", doc="reference separation (above r1 + r2, "
-                 f"at most {MAX_L0_FRACTION:.0%} of the chief orbit radius)",
+        "kind": Field("str", default="constant", check=("constant", "ramp", "smooth"),
+                      doc="reference length profile: constant L0; ramp: constant rate "
+                          "L0 -> L1; smooth: tanh rate transitions (Eq. 8.1-8.6)"),
+        "L0": _f(lo=1e-2, hi=1e6, unit="m", doc="(initial) reference separation (above "
+                 f"r1 + r2, at most {MAX_L0_FRACTION:.0%} of the chief orbit radius)",
                  why="reference separation"),
+        "L1": _f(None, lo=1e-2, hi=1e6, unit="m", doc="final reference separation "
+                 "(ramp, smooth)", why="reference separation"),
+        "start": _f(0.0, lo=0.0, hi=1e9, unit="s", doc="start of the manoeuvre",
+                    why="manoeuvre start"),
+        "duration": _f(None, lo=0.0, hi=1e9, unit="s", bounds="(]",
+                       doc="length of the manoeuvre (ramp, smooth)",
+                       why="manoeuvre length"),
+        "sigma": Field("pair", None, None, "s", "widths [start, end] of the tanh rate "
+                       "transitions (smooth; Eq. 8.1, sigma_min of Eq. 8.10)", 0.0, 1e8,
+                       "(]", "transition width"),
+        "feedforward": Field("bool", default=False,
+                             doc="reference charge carries the L''_ref term (Eq. 8.11)"),
     },
     "plasma": {
         "debye_length": _f(math.inf, 1e-3, math.inf, "m",
@@ -89,6 +102,9 @@ COMMON_TABLES = {
                            check=("dissertation", "yukawa"),
                            doc="'dissertation': exp(-L/ld) (Eq. 4.2); "
                                "'yukawa': exp(-L/ld) (1 + L/ld)"),
+        "compensate": Field("bool", default=True,
+                            doc="the controller divides its charge by the screening "
+                                "factor at L_ref (false: the uncompensated loop)"),
     },
     "srp": {
         "enabled": Field("bool", default=False,
@@ -142,6 +158,13 @@ FREESPACE_TABLES = {
     },
 }
 
+#: [control] keys every formation configuration has
+CONTROL_COMMON = {
+    "q_max": _f(None, lo=0.0, hi=1.0, unit="C", bounds="(]",
+                doc="charge limit of each craft: the commanded charges are clipped to "
+                    "|q| <= q_max (absent: no limit)", why="charge limit"),
+}
+
 REQUIRED_TABLES = {"craft", "reference", "control", "initial", "simulation"}
 
 
@@ -154,7 +177,7 @@ def _tables_for(configuration):
 
     model = get_configuration(configuration)
     tables = {name: COMMON_TABLES[name] for name in ("craft", "orbit", "reference")}
-    tables["control"] = model.control_fields()
+    tables["control"] = {**model.control_fields(), **CONTROL_COMMON}
     tables["initial"] = model.initial_fields()
     tables["plasma"] = COMMON_TABLES["plasma"]
     tables["srp"] = COMMON_TABLES["srp"]
@@ -346,6 +369,7 @@ def _check_physical(out):
         raise ScenarioError("plasma.debye_length", f"gives reference.L0 / debye_length = "
                             f"{l0 / debye:.4g}, above {MAX_SCREENING:g}: the screening "
                             "factor exp(-L0/ld) vanishes", debye)
+    _check_profile(out, radius)
     duration = out["simulation"]["duration"]
     orbits = duration * omega / (2 * math.pi)
     if orbits > MAX_ORBITS:
@@ -353,6 +377,46 @@ def _check_physical(out):
                             f"orbit.omega = {omega:g} rad/s; at most {MAX_ORBITS:g}",
                             duration)
     _check_initial(out)
+
+
+#: keys each reference profile needs (and the only ones beyond kind, L0, start,
+#: feedforward that it accepts)
+_PROFILE_KEYS = {"constant": (), "ramp": ("L1", "duration"),
+                 "smooth": ("L1", "duration", "sigma")}
+
+
+def _check_profile(out, radius):
+    """The [reference] profile: its keys, a manoeuvre that fits, lengths the craft allow."""
+    ref = out["reference"]
+    kind = ref["kind"]
+    needed = _PROFILE_KEYS[kind]
+    for key in ("L1", "duration", "sigma"):
+        if key in needed and ref.get(key) is None:
+            raise ScenarioError(f"reference.{key}", f"missing required key (reference.kind "
+                                f"= {kind!r} needs " + ", ".join(needed) + ")")
+        if key not in needed and ref.get(key) is not None:
+            raise ScenarioError(f"reference.{key}", f"not used by reference.kind = "
+                                f"{kind!r}; remove it", ref[key])
+    if kind == "constant":
+        return
+    r1, r2 = out["craft"]["radius"]
+    l1 = ref["L1"]
+    if not l1 > r1 + r2:
+        raise ScenarioError("reference.L1", "must exceed the sum of the craft.radius "
+                            f"values r1 + r2 = {r1 + r2:g} m (the craft would touch)", l1)
+    if l1 > MAX_L0_FRACTION * radius:
+        raise ScenarioError("reference.L1", f"must not exceed {MAX_L0_FRACTION:.0%} of "
+                            f"the chief orbit radius ({radius:.4g} m)", l1)
+    if kind == "smooth":
+        s0, s1 = ref["sigma"]
+        if not ref["duration"] >= 2 * 16 * (s0 + s1):
+            raise ScenarioError("reference.duration", "must be at least 32 (sigma[0] + "
+                                f"sigma[1]) = {32 * (s0 + s1):g} s so that both tanh "
+                                "transitions (16 sigma each side) fit", ref["duration"])
+    if out["control"].get("reference_charge", "linearized") == "exact":
+        raise ScenarioError("control.reference_charge", "'exact' is the equilibrium of "
+                            "a constant reference; a changing reference uses the "
+                            "linearized charge", "exact")
 
 
 def _check_initial(out):

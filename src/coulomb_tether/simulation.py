@@ -103,6 +103,8 @@ _ATTRS = {
     "L": ("m", "separation distance"),
     "dL": ("m", "separation error L - L_ref"),
     "L_ref": ("m", "reference separation"),
+    "L_ref_rate": ("m/s", "rate of the reference separation"),
+    "saturated": ("1", "1 where the commanded charge was clipped to control.q_max"),
     "psi": ("rad", "in-plane angle psi"),
     "theta": ("rad", "out-of-plane angle theta"),
     "phi": ("rad", "angle phi"),
@@ -191,8 +193,10 @@ def _dataset(scenario, problem, data):
         else:
             variables[var] = (("time",), next(iter(data.values()))[var],
                               {"units": unit, "long_name": long_name})
-    variables["L_ref"] = (("time",), np.full(time.shape, problem.l0),
-                          {"units": "m", "long_name": "reference separation"})
+    L_ref, L_ref_rate, _ = problem.profile.evaluate(time)
+    for var, values in (("L_ref", L_ref), ("L_ref_rate", L_ref_rate)):
+        unit, long_name = _ATTRS[var]
+        variables[var] = (("time",), values, {"units": unit, "long_name": long_name})
     coords = {"time": ("time", time, {"units": "s", "long_name": "time"})}
     if both:
         coords["model"] = ("model", list(data))

@@ -31,6 +31,8 @@ from .layout import CONFIG, RN
 CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset", "F1", "F2", "F3",
             "L_ref", "L_ref_rate", "saturated")
 NCHAN = len(CHANNELS)
+#: channels that follow the reference profile alone
+PROFILE_CHANNELS = ("L_ref", "L_ref_rate")
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -226,5 +228,7 @@ def named(problem, ch, axis=-1):
     names = {"a1": a1, "a2": a2}
     thrusters = set(problem.config.thrusters)
     per_channel = np.moveaxis(ch, axis, 0)          # views, not copies
+    # L_ref and its rate are the profile's, the same for every model and run: the
+    # datasets take them from the profile once
     return {names.get(c, c): per_channel[i] for i, c in enumerate(CHANNELS)
-            if not c.startswith("F") or c in thrusters}
+            if (not c.startswith("F") or c in thrusters) and c not in PROFILE_CHANNELS}

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import constants
+from .. import constants, profiles
 from ..configurations import get_configuration
 from ..configurations.base import cartesian_from_spherical, charge_unit
 from ..screening import screening_factor as _law
@@ -47,6 +47,10 @@ class Problem:
         Integrator tolerances.
     dynamics : str
         ``"relative"`` or ``"inertial"``.
+    screening : float
+        The screening factor at L0 (1 in vacuum).
+    profile : coulomb_tether.profiles.Profile
+        The reference-length profile (SI).
     """
 
     config: object
@@ -64,6 +68,7 @@ class Problem:
     atol: float
     dynamics: str
     screening: float = 1.0
+    profile: object = None
 
     @property
     def rn(self):
@@ -79,10 +84,11 @@ class Problem:
 def screening_factor(scenario):
     """Debye factor f(L0) of the scenario's plasma at the reference length (1 in vacuum).
 
-    ``exp(-L0/ld)`` (Eq. 4.2) or ``exp(-L0/ld) (1 + L0/ld)`` (Yukawa). The controller
-    divides its commanded charge product by it, so that the screened force at the
-    reference equals the vacuum design (Eq. 4.7, 4.18); the linear models keep the
-    vacuum form and omit the gradient of f, which is second order in L0/ld.
+    ``exp(-L0/ld)`` (Eq. 4.2) or ``exp(-L0/ld) (1 + L0/ld)`` (Yukawa). With
+    ``plasma.compensate`` (the default) the controller divides its commanded charge
+    product by the factor at ``L_ref(t)``, so that the screened force at the reference
+    equals the vacuum design (Eq. 4.7, 4.18); the linear models keep the vacuum form
+    and omit the gradient of f, which is second order in L0/ld.
     """
     ld = scenario.plasma.debye_length
     if math.isinf(ld):
@@ -91,18 +97,23 @@ def screening_factor(scenario):
 
 
 def reference_charge(scenario):
-    """The controller's reference charge product Q_ref (C^2) for ``scenario``.
+    """The controller's reference charge product Q_ref (C^2) at L0 for ``scenario``.
 
-    Includes the compensation of Debye screening (:func:`screening_factor`).
+    Includes the compensation of Debye screening (:func:`screening_factor`) when the
+    scenario's controller compensates.
     """
+    q = static_charge(scenario)
+    return q / screening_factor(scenario) if scenario.plasma.compensate else q
+
+
+def static_charge(scenario):
+    """The equilibrium charge product at L0 (C^2), in vacuum: Eq. 4.7, 5.6, or exact."""
     config = get_configuration(scenario.configuration)
     m1, m2 = scenario.craft.mass
     l0, omega = scenario.reference.L0, scenario.orbit.omega
     if scenario.control.get("reference_charge", "linearized") == "exact":
-        q = config.q_ref_exact(m1, m2, l0, omega, scenario.orbit.mu)
-    else:
-        q = config.q_ref(m1, m2, l0, omega)
-    return q / screening_factor(scenario)
+        return config.q_ref_exact(m1, m2, l0, omega, scenario.orbit.mu)
+    return config.q_ref(m1, m2, l0, omega)
 
 
 def initial_offsets(config, initial, l0, omega, m1, m2):
@@ -144,8 +155,7 @@ def _probes(scenario):
         lambda: 1.0 / screening_factor(scenario)
     yield "control", "reference charge Q_ref / Q0", \
         lambda: reference_charge(scenario) / charge_unit(m1, m2, l0, omega)
-    yield "control", "gains", lambda: [v / screening_factor(scenario)
-                                       for v in config.gains(data["control"]).values()]
+    yield "control", "gains", lambda: list(config.gains(data["control"]).values())
     if data.get("srp", {}).get("enabled", False):
         from ..perturbations import srp_accelerations
 
@@ -211,16 +221,27 @@ def build(scenario):
     omega, mu = scenario.orbit.omega, scenario.orbit.mu
     q0 = charge_unit(m1, m2, l0, omega)
     qref = reference_charge(scenario)
-    g = config.gains(scenario.to_dict()["control"])
+    control = scenario.to_dict()["control"]
+    g = config.gains(control)
     M = m1 + m2
     debye = scenario.plasma.debye_length
+    f = screening_factor(scenario)
+    compensate = scenario.plasma.compensate
     p = np.zeros(P.NPARAM)
     p[P.RN] = constants.chief_radius(omega, mu) / l0
     p[P.W1], p[P.W2] = m2 / M, m1 / M
-    p[P.Q_REF] = qref / q0
-    f = screening_factor(scenario)
-    p[P.C1], p[P.C2] = g["C1"] / f, g["C2"] / f       # feedback compensated like Q_ref
+    # the static equilibrium charge at L0 (the RHS scales it with L_ref(t)^3 and divides
+    # by the screening at L_ref(t) when compensating)
+    p[P.Q_REF] = static_charge(scenario) / q0
+    p[P.C1], p[P.C2] = g["C1"], g["C2"]
     p[P.L_REF] = 1.0
+    profile = profiles.from_scenario(scenario)
+    for k, v in profile.nondimensional(omega).items():
+        p[k] = v
+    p[P.FEEDFORWARD] = 1.0 if scenario.reference.feedforward else 0.0
+    p[P.COMPENSATE] = 1.0 if compensate else 0.0
+    q_max = control.get("q_max")
+    p[P.Q_MAX] = 0.0 if q_max is None else q_max * q_max / q0
     p[P.INV_DEBYE] = 0.0 if math.isinf(debye) else l0 / debye
     p[P.YUKAWA] = 1.0 if scenario.plasma.screening == "yukawa" else 0.0
     p[P.CONFIG] = float(config.thrust_code)
@@ -238,4 +259,5 @@ def build(scenario):
     tau = np.linspace(0.0, sim.duration * omega, sim.samples)
     return Problem(config=config, p=p, y0=y0, tau=tau, omega=omega, l0=l0, q0=q0,
                    q_ref=qref, gains=g, masses=(m1, m2), radii=tuple(scenario.craft.radius),
-                   rtol=sim.rtol, atol=sim.atol, dynamics=sim.dynamics, screening=f)
+                   rtol=sim.rtol, atol=sim.atol, dynamics=sim.dynamics, screening=f,
+                   profile=profile)
