@@ -14,7 +14,8 @@ import xarray as xr
 from ._version import __version__
 from .control import allocate_charges
 from .dynamics.observe import NCHAN, named, observe
-from .dynamics.linear import initial_state, propagate_linear
+from .dynamics.linear import (initial_state, linear_inputs, propagate_linear,
+                              propagate_time_varying, time_varying)
 from .dynamics.problem import build
 from .configurations.base import reduced_mass
 from .dynamics.layout import PERTURB1, PERTURB2
@@ -49,23 +50,24 @@ def observe_nonlinear(problem, y):
 
 
 def observe_linear(problem, x):
-    """Observables (SI) from linear-model states ``x`` (k, n), n >= 6.
+    """Observables (SI) from linear-model states ``x`` (k, n), n >= 6, at ``problem.tau``.
 
     State and input names come from the configuration's linear model, so the order
-    of the states is the configuration's own (``config.states``).
+    of the states is the configuration's own (``config.states``). The inputs are
+    those the model applied (:func:`coulomb_tether.dynamics.linear.linear_inputs`:
+    the charge from the controller's own law, with its limit).
     """
     config, l0 = problem.config, problem.l0
     lin = config.linear_model(l0, problem.gains)
     x = x[:, :len(lin.states)]
     col = {name: x[:, i] for i, name in enumerate(lin.states)}
-    u = x @ lin.K.T                                   # inputs, metres per tau^2
+    u, Q, saturated = linear_inputs(problem, x)
     dL = col["dL"]
-    # commanded like the nonlinear controller: Q_ref and dQ divided by the Debye factor
-    Q = problem.q_ref + problem.q0 * u[:, lin.inputs.index("u_Q")] / l0 / problem.screening
     q1, q2 = allocate_charges(Q)
-    out = {"L": l0 + dL, "dL": dL, config.angles[0]: col[config.angles[0]],
+    L_ref = problem.profile.evaluate(problem.time)[0]
+    out = {"L": L_ref + dL, "dL": dL, config.angles[0]: col[config.angles[0]],
            config.angles[1]: col[config.angles[1]], "Q": Q, "q1": q1, "q2": q2,
-           "cm_offset": np.zeros(len(dL))}
+           "cm_offset": np.zeros(len(dL)), "saturated": saturated}
     m1, m2 = problem.masses
     scale = reduced_mass(m1, m2) * problem.omega**2                  # m/tau^2 -> N
     for name in config.thrusters:
@@ -89,6 +91,9 @@ def linear_run(problem, lin, x0):
     """
     p = problem.p
     a1, a2 = p[PERTURB1:PERTURB1 + 3], p[PERTURB2:PERTURB2 + 3]
+    if time_varying(problem):
+        da = (a1 - a2) * problem.l0 if (np.any(a1) or np.any(a2)) else None
+        return propagate_time_varying(problem, x0, da)
     if not (np.any(a1) or np.any(a2)):
         return propagate_linear(lin.A, x0, problem.tau, rtol=problem.rtol, atol=problem.atol,
                                 omega=problem.omega)
