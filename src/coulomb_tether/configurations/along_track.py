@@ -253,7 +253,7 @@ def thrust_params(g):
 # Linearised closed-loop model (Eq. 5.5, 5.11, 5.15, 5.22)
 # ---------------------------------------------------------------------------
 
-def linear_entries(l_ref, g):
+def linear_entries(l_ref, g, rate=0.0):
     """Entries of (A0, B, K) as nested lists; works with floats or sympy symbols.
 
     Parameters
@@ -262,6 +262,8 @@ def linear_entries(l_ref, g):
         Reference separation (or a sympy symbol).
     g : dict
         ``{"C1", "C2", "K1", "K2"}`` tilde gains (floats or sympy symbols).
+    rate : float, m/rad
+        Reference rate ``L'_ref = dL_ref/dtau``; 0 for regulation (chapter 5).
 
     Notes
     -----
@@ -277,13 +279,20 @@ def linear_entries(l_ref, g):
 
         u_Q = -C1~ dL - C2~ dL'   (Eq. 5.10),   u_F1 = L_ref K1~ psi   (Eq. 5.14),
         u_F3 = -L_ref K2~ phi'    (Eq. 5.21; craft 1 thrusts along -b3, Fig. 5.5).
+
+    Along a moving reference (``k = L'_ref / L_ref``, Eq. 9.10, 9.19) the angular
+    momentum adds ``-2 (L'/L) (psi' + 1)`` to ``psi''`` and ``-2 (L'/L) phi'`` to
+    ``phi''``; to first order ``L'/L = k + dL'/L_ref - k dL/L_ref``, which gives
+    ``-2k psi' + (2k/L_ref) dL`` here (the ``L_ref^2`` of the matrix of Eq. 9.19, not
+    the ``L_ref`` of Eq. 9.10b) and the ``-2k`` of :func:`disturbance_entries`.
     """
+    k = rate / l_ref
     A0 = [[0, 1, 0, 0, 0, 0],
-          [3, 0, 0, -2 / l_ref, 0, 0],
+          [3, -2 * k, 2 * k / l_ref, -2 / l_ref, 0, 0],
           [0, 0, 0, 1, 0, 0],
           [0, 2 * l_ref, 0, 0, 0, 0],
           [0, 0, 0, 0, 0, 1],
-          [0, 0, 0, 0, -1, 0]]
+          [0, 0, 0, 0, -1, -2 * k]]
     B = [[0, 0, 0],
          [0, -1 / l_ref, 0],
          [0, 0, 0],
@@ -294,6 +303,25 @@ def linear_entries(l_ref, g):
          [l_ref * g["K1"], 0, 0, 0, 0, 0],
          [0, 0, 0, 0, 0, -l_ref * g["K2"]]]
     return A0, B, K
+
+
+def disturbance_entries(l_ref, rate, accel):
+    """The state-independent forcing ``d`` of Eq. 9.19 (entries in :data:`states` order).
+
+    Parameters
+    ----------
+    l_ref : float, m
+    rate : float, m/rad
+        ``L'_ref`` (tau = Omega t).
+    accel : float, m/rad^2
+        ``L''_ref``.
+
+    Returns
+    -------
+    list
+        ``(0, -2 L'_ref/L_ref, 0, -L''_ref, 0, 0)``.
+    """
+    return [0, -2 * rate / l_ref, 0, -accel, 0, 0]
 
 
 linear_model = linear_model_of(__name__)

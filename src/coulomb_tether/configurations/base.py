@@ -163,7 +163,7 @@ def initial_fields_for(angle_names):
     return fields
 
 
-def build_linear_model(config, l_ref, g):
+def build_linear_model(config, l_ref, g, rate=0.0):
     """A :class:`LinearModel` from ``config.linear_entries`` (coupled states 0-3).
 
     The input names (columns of B) and the decoupled modes are the configuration's
@@ -175,21 +175,24 @@ def build_linear_model(config, l_ref, g):
     l_ref : float, m
     g : dict
         Tilde gains.
+    rate : float, m/rad
+        Reference rate ``L'_ref = dL_ref/dtau`` of the frozen model (chapters 6, 9);
+        0 for a constant reference.
     """
-    A0, B, K = (np.array(m, dtype=float) for m in config.linear_entries(l_ref, g))
+    A0, B, K = (np.array(m, dtype=float) for m in config.linear_entries(l_ref, g, rate))
     return LinearModel(A0=A0, B=B, K=K, states=config.states, inputs=config.inputs,
                        coupled=(0, 1, 2, 3), decoupled=dict(config.decoupled))
 
 
 def linear_model_of(module_name):
-    """The ``linear_model(l_ref, g)`` function of the configuration module ``module_name``.
+    """The ``linear_model(l_ref, g, rate=0.0)`` function of the module ``module_name``.
 
     Each configuration module binds ``linear_model = linear_model_of(__name__)``, so
     that every caller asks ``config.linear_model`` and the construction lives here.
     """
     import sys
 
-    def linear_model(l_ref, g):
+    def linear_model(l_ref, g, rate=0.0):
         """The closed-loop :class:`LinearModel` for reference length ``l_ref``.
 
         Parameters
@@ -197,14 +200,40 @@ def linear_model_of(module_name):
         l_ref : float, m
         g : dict
             Tilde gains.
+        rate : float, m/rad
+            Reference rate ``L'_ref`` (tau = Omega t); 0 for a constant reference.
         """
-        return build_linear_model(sys.modules[module_name], l_ref, g)
+        return build_linear_model(sys.modules[module_name], l_ref, g, rate)
 
     return linear_model
 
 
-def steady_state_offsets(config, l_ref, g, d=None):
+def disturbance(config, l_ref, rate, accel):
+    """The forcing ``d`` of ``x' = A x + d`` along a moving reference (Eq. 6.13, 9.19).
+
+    Parameters
+    ----------
+    config : configuration module
+    l_ref : float, m
+    rate : float, m/rad
+        ``L'_ref = dL_ref/dtau``.
+    accel : float, m/rad^2
+        ``L''_ref = d^2 L_ref/dtau^2``.
+
+    Returns
+    -------
+    numpy.ndarray (6,)
+        In the order and units of ``config.states`` per tau (rad/rad, m/rad, ...).
+    """
+    return np.array(config.disturbance_entries(l_ref, rate, accel), dtype=float)
+
+
+def steady_state_offsets(config, l_ref, g, rate=0.0, accel=0.0, d=None):
     """Steady-state deviations ``x = -A^-1 d`` of the closed-loop linear model.
+
+    With a reference that changes at the constant ``k = L'_ref/L_ref`` and a constant
+    ``L''_ref`` the model is frozen, and these are the offsets the deviations settle
+    to (Eq. 6.14, 9.20 as re-derived); along any slow manoeuvre they are quasi-steady.
 
     Parameters
     ----------
@@ -212,18 +241,24 @@ def steady_state_offsets(config, l_ref, g, d=None):
     l_ref : float, m
     g : dict
         Tilde gains.
+    rate : float, m/rad
+        ``L'_ref`` (tau = Omega t); enters both ``A`` and the default ``d``.
+    accel : float, m/rad^2
+        ``L''_ref``.
     d : array (6,), optional
-        Constant disturbance of the state derivatives (nondimensional time, the
-        units of ``config.states``); zero (a constant reference, no perturbation)
-        when omitted, where the equilibrium is the reference itself.
+        Constant forcing of the state derivatives (nondimensional time, the units of
+        ``config.states``), e.g. a perturbation; by default :func:`disturbance` of
+        the reference's own motion (zero for a constant reference, where the
+        equilibrium is the reference itself).
 
     Returns
     -------
     dict
         ``dL`` (m) and the configuration's two angles (rad).
     """
-    model = build_linear_model(config, l_ref, g)
-    d = np.zeros(len(config.states)) if d is None else np.asarray(d, dtype=float)
+    model = build_linear_model(config, l_ref, g, rate)
+    d = (disturbance(config, l_ref, rate, accel) if d is None
+         else np.asarray(d, dtype=float))
     x = -np.linalg.solve(model.A, d)
     return {name: float(x[config.states.index(name)]) + 0.0
             for name in ("dL",) + tuple(config.angles)}

@@ -242,7 +242,7 @@ def thrust_params(g):
 # Linearised closed-loop model (Eq. 5.9, 5.24, 5.27)
 # ---------------------------------------------------------------------------
 
-def linear_entries(l_ref, g):
+def linear_entries(l_ref, g, rate=0.0):
     """Entries of (A0, B, K) as nested lists; works with floats or sympy symbols.
 
     Parameters
@@ -251,6 +251,8 @@ def linear_entries(l_ref, g):
         Reference separation (or a sympy symbol).
     g : dict
         ``{"C1", "C2", "K1", "K2", "K3"}`` tilde gains (floats or sympy symbols).
+    rate : float, m/rad
+        Reference rate ``L'_ref = dL_ref/dtau``; 0 for regulation (chapter 5).
 
     Notes
     -----
@@ -267,11 +269,18 @@ def linear_entries(l_ref, g):
         u_Q  = -C1~ dL - C2~ dL'                          (Eq. 5.23),
         u_F1 = -L_ref K2~ theta                           (Eq. 5.25; craft 1 along -b1),
         u_F2 = L_ref (K1~ phi + K3~ phi')                 (Eq. 5.26; craft 1 along +b2).
+
+    Along a moving reference (``k = L'_ref / L_ref``, Eq. 9.18, 9.22) the length rate
+    adds ``-2k (phi' - theta)`` to ``phi''`` and ``-2k (theta' + phi)`` to
+    ``theta''`` (the Coriolis acceleration of ``L' u`` and the angular-momentum
+    term); ``dL`` stays decoupled and is forced only by ``L''_ref``
+    (:func:`disturbance_entries`).
     """
+    k = rate / l_ref
     A0 = [[0, 1, 0, 0, 0, 0],
-          [1, 0, 0, 2, 0, 0],
+          [1, -2 * k, 2 * k, 2, 0, 0],
           [0, 0, 0, 1, 0, 0],
-          [0, -2, 4, 0, 0, 0],
+          [-2 * k, -2, 4, -2 * k, 0, 0],
           [0, 0, 0, 0, 0, 1],
           [0, 0, 0, 0, -3, 0]]
     B = [[0, 0, 0],
@@ -284,6 +293,25 @@ def linear_entries(l_ref, g):
          [0, 0, -l_ref * g["K2"], 0, 0, 0],
          [l_ref * g["K1"], l_ref * g["K3"], 0, 0, 0, 0]]
     return A0, B, K
+
+
+def disturbance_entries(l_ref, rate, accel):
+    """The state-independent forcing ``d`` of Eq. 9.18 (entries in :data:`states` order).
+
+    Parameters
+    ----------
+    l_ref : float, m
+    rate : float, m/rad
+        ``L'_ref`` (tau = Omega t); the angles see no forcing at zero deviation.
+    accel : float, m/rad^2
+        ``L''_ref``.
+
+    Returns
+    -------
+    list
+        ``(0, 0, 0, 0, 0, -L''_ref)``.
+    """
+    return [0, 0, 0, 0, 0, -accel]
 
 
 linear_model = linear_model_of(__name__)

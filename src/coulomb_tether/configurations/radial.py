@@ -200,7 +200,7 @@ def thrust_params(g):
 # Linearised closed-loop model (Eq. 4.41, 4.43)
 # ---------------------------------------------------------------------------
 
-def linear_entries(l_ref, g):
+def linear_entries(l_ref, g, rate=0.0):
     """Entries of (A0, B, K) as nested lists; works with floats or sympy symbols.
 
     Parameters
@@ -209,6 +209,8 @@ def linear_entries(l_ref, g):
         Reference separation (or a sympy symbol).
     g : dict
         ``{"C1": C1~, "C2": C2~}`` (floats or sympy symbols).
+    rate : float, m/rad
+        Reference rate ``L'_ref = dL_ref/dtau``; 0 for regulation (chapter 4).
 
     Notes
     -----
@@ -218,16 +220,43 @@ def linear_entries(l_ref, g):
         psi''   = -3 psi - (2 / L_ref) dL'
         dL''    = 2 L_ref psi' + 9 dL + u_Q,      u_Q = -C1~ dL - C2~ dL'  (Eq. 4.18)
         theta'' = -4 theta
+
+    Along a moving reference (``k = L'_ref / L_ref``, Eq. 6.12-6.13) the angular
+    momentum ``L^2 (psi' + 1)`` adds ``-2 (L'/L) (psi' + 1)`` to ``psi''`` and
+    ``-2 (L'/L) theta'`` to ``theta''``; to first order ``L'/L = k + dL'/L_ref -
+    k dL/L_ref``, which gives ``-2k psi' + (2k/L_ref) dL`` here and the ``-2k`` of
+    :func:`disturbance_entries`.
     """
+    k = rate / l_ref
     A0 = [[0, 1, 0, 0, 0, 0],
-          [-3, 0, 0, -2 / l_ref, 0, 0],
+          [-3, -2 * k, 2 * k / l_ref, -2 / l_ref, 0, 0],
           [0, 0, 0, 1, 0, 0],
           [0, 2 * l_ref, 9, 0, 0, 0],
           [0, 0, 0, 0, 0, 1],
-          [0, 0, 0, 0, -4, 0]]
+          [0, 0, 0, 0, -4, -2 * k]]
     B = [[0], [0], [0], [1], [0], [0]]
     K = [[0, 0, -g["C1"], -g["C2"], 0, 0]]
     return A0, B, K
+
+
+def disturbance_entries(l_ref, rate, accel):
+    """The state-independent forcing ``d`` of Eq. 6.13 (entries in :data:`states` order).
+
+    Parameters
+    ----------
+    l_ref : float, m
+    rate : float, m/rad
+        ``L'_ref`` (tau = Omega t).
+    accel : float, m/rad^2
+        ``L''_ref``.
+
+    Returns
+    -------
+    list
+        ``(0, -2 L'_ref/L_ref, 0, -L''_ref, 0, 0)``: the Coriolis drag of the changing
+        length on psi, and the reference acceleration the charge law does not supply.
+    """
+    return [0, -2 * rate / l_ref, 0, -accel, 0, 0]
 
 
 linear_model = linear_model_of(__name__)
