@@ -36,11 +36,19 @@ class Analysis:
     decoupled : dict
         Per decoupled mode: its characteristic polynomial and roots.
     steady_state_offsets : dict
-        Steady-state deviations (m or rad) under constant disturbances.
+        Quasi-steady deviations (m or rad) that the reference's own motion forces,
+        ``-A^-1 d`` at ``L_ref = L0`` with the profile's (plateau) rate and
+        ``L''_ref = 0``; zero for a constant reference.
     srp_offsets : dict or None
         With ``[srp] enabled``: steady-state deviations (m or rad) of the linear model
         under the constant (orbit-normal) part of the differential solar radiation
         pressure, ``-A^-1 d`` (Eq. 5.37-5.38 derived from the model).
+    certificate : Certificate or None
+        Hurwitz and Rosenbrock intervals of ``k = L'_ref/L_ref`` (1/rad) and the range
+        the profile visits (:mod:`coulomb_tether.stability.reconfiguration`).
+    sigma_min : dict or None
+        With ``control.q_max``: the narrowest tanh transitions the charge limit
+        allows (Eq. 8.10), ``{"start": s, "end": s}`` at ``L0`` and ``L1``.
     """
 
     configuration: str
@@ -55,6 +63,8 @@ class Analysis:
     decoupled: dict = field(default_factory=dict)
     steady_state_offsets: dict = field(default_factory=dict)
     srp_offsets: dict | None = None
+    certificate: object = None
+    sigma_min: dict | None = None
 
     def to_dict(self):
         """The JSON object of ``ctether analyze --json`` (docs/output.md)."""
@@ -75,6 +85,8 @@ class Analysis:
             "steady_state_offsets": dict(self.steady_state_offsets),
             **({"srp_offsets": dict(self.srp_offsets)} if self.srp_offsets is not None
                else {}),
+            **(self.certificate.to_dict() if self.certificate is not None else {}),
+            **({"sigma_min": dict(self.sigma_min)} if self.sigma_min is not None else {}),
         }
 
 
@@ -104,7 +116,9 @@ def analyze(scenario):
     from .configurations import get_configuration
     from .dynamics.problem import reference_charge
     from .errors import ScenarioError
+    from .profiles import from_scenario
     from .scenario import load_scenario
+    from .stability.reconfiguration import certificate
 
     scenario = load_scenario(scenario)
     if scenario.configuration == "freespace":
@@ -121,6 +135,9 @@ def analyze(scenario):
     for mode in model.decoupled:
         c = char_poly(config, l0, g, block=mode)
         decoupled[mode] = {"char_poly": c, "eigenvalues": _sorted_roots(c)}
+    profile = from_scenario(scenario)
+    rate = profile.rate / omega
+    q_max = scenario.control.get("q_max")
     return Analysis(
         configuration=config.name,
         Q_ref=reference_charge(scenario),
@@ -132,9 +149,30 @@ def analyze(scenario):
         hurwitz=ok,
         routh_first_column=first_column(list(coeffs)),
         decoupled=decoupled,
-        steady_state_offsets=steady_state_offsets(config, l0, g),
+        steady_state_offsets=steady_state_offsets(config, l0, g, rate),
         srp_offsets=srp_offsets(scenario) if scenario.srp.enabled else None,
+        certificate=certificate(scenario),
+        sigma_min=(None if q_max is None
+                   else transition_limits(profile, m1, m2, omega, q_max)),
     )
+
+
+def transition_limits(profile, m1, m2, omega, q_max):
+    """``{"start": s, "end": s}``: the narrowest tanh transitions (Eq. 8.10) at the
+    profile's ``L0`` and ``L1``.
+
+    Parameters
+    ----------
+    profile : coulomb_tether.profiles.Profile
+    m1, m2 : float, kg
+    omega : float, rad/s
+    q_max : float, C
+        Charge limit of each craft.
+    """
+    from .profiles import sigma_min
+
+    return {"start": sigma_min(profile.rate, profile.L0, m1, m2, omega, q_max),
+            "end": sigma_min(profile.rate, profile.L1, m1, m2, omega, q_max)}
 
 
 def srp_offsets(scenario):
@@ -152,13 +190,14 @@ def srp_offsets(scenario):
         "phi": -0.0255}`` for the along-track scenario of Sec. 5.4.3.
     """
     from .configurations import get_configuration
-    from .perturbations import (constant_offsets, disturbance_input,
-                                relative_disturbance, srp_accelerations)
+    from .perturbations import disturbance_input, relative_disturbance, srp_accelerations
 
     config = get_configuration(scenario.configuration)
     l0, omega = scenario.reference.L0, scenario.orbit.omega
     g = config.gains(scenario.to_dict()["control"])
     a1, a2 = srp_accelerations(scenario.to_dict()["srp"], scenario.craft.mass)
-    model = config.linear_model(l0, g)
-    return constant_offsets(model.A, disturbance_input(config, l0),
-                            relative_disturbance(a1, a2, omega), model.states)
+    da = relative_disturbance(a1, a2, omega)
+    # only the orbit-normal part is constant in the Hill frame (the in-plane part
+    # rotates at the orbit rate and drives oscillations, not an offset)
+    d = disturbance_input(config, l0) @ np.array([0.0, 0.0, float(da[2])])
+    return steady_state_offsets(config, l0, g, d=d)

@@ -24,6 +24,7 @@ COMMAND_MODULES = [
     "core",
     "bangbang",
     "sphere",
+    "stability",
 ]
 
 
