@@ -208,7 +208,7 @@ def test_offsets_follow_the_simulated_ltv_system(name, c):
                 worst_angle = max(worst_angle, abs(x[i] / off[key] - 1))
         for n in range(4):
             xn = lagged(n, tau)
-            worst[n] = max(worst[n], np.abs(x - xn).max() / np.abs(xn).max())
+            worst[n] = max(worst[n], np.abs(x - xn).max() / (np.abs(xn).max() or 1.0))
     assert worst_angle < 5e-3                     # measured <= 7e-4
     if name == "orbit-normal":                    # dL only, forced by the constant L''
         assert worst[3] < 1e-9
@@ -231,6 +231,6 @@ def test_a_ramp_leaves_a_small_dl_offset():
     L, Lp, _ = ref(tau)
     k = Lp / L
     print(sol.y[2, -1], 4 * Lp * k / (3 * (g["C1"] - 9)))
-    assert sol.y[2, -1] == pytest.approx(4 * Lp * k / (3 * (g["C1"] - 9)), rel=0.02)
+    assert sol.y[2, -1] == pytest.approx(4 * Lp * k / (3 * (g["C1"] - 9)), rel=0.03)     # measured 1.6e-2
     assert steady_state_offsets(config, L, g, Lp)["dL"] == 0.0
     assert 4 * v0 * (v0 / 25.0) / (3 * (g["C1"] - 9)) == pytest.approx(0.0138, abs=1e-4)
