@@ -341,15 +341,14 @@ def certificate(scenario):
 
     Parameters
     ----------
-    scenario : Scenario or str
-        A scenario, built-in name or TOML path (not ``freespace``).
+    scenario : coulomb_tether.scenario.Scenario
+        A loaded scenario (not ``freespace``); the numerical core does not read files,
+        so load names and paths with :func:`coulomb_tether.scenario.load_scenario`.
     """
     from ..configurations import get_configuration
     from ..errors import ScenarioError
     from ..profiles import from_scenario
-    from ..scenario import load_scenario
 
-    scenario = load_scenario(scenario)
     if scenario.configuration == "freespace":
         raise ScenarioError("configuration", "freespace scenarios have no formation "
                             "model to certify", "freespace")
