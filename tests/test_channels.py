@@ -168,7 +168,8 @@ def test_dataset_has_the_configurations_channels(case, dynamics):
     """The dataset carries exactly the channels of the configuration (and L_ref)."""
     ds = engine(case, dynamics)
     t, ref = reference(case)
-    assert set(ds.data_vars) == set(expected_channels(case)) | {"L_ref"} == set(ref) | {"L_ref"}
+    profile = {"L_ref", "L_ref_rate", "saturated"}      # the reference and the limit
+    assert set(ds.data_vars) == set(expected_channels(case)) | profile == set(ref) | profile
     np.testing.assert_allclose(ds.time.values, t, rtol=1e-15, atol=1e-9)
 
 
