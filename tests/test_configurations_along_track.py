@@ -96,7 +96,7 @@ def test_thrust_is_orthogonal_to_line_of_sight_random_states():
     p = build(load_scenario("along-track-regulation")).p
     for _ in range(200):
         r, v = rng.normal(size=3), rng.normal(size=3)
-        a = np.array(thrust_feedback(*r, *v, p))
+        a = np.array(thrust_feedback(0.0, *r, *v, p))   # constant reference: any tau
         assert abs(a @ r) <= 2e-15 * np.linalg.norm(a) * np.linalg.norm(r)   # measured 1.8e-16
         # and it lies in the (b1, b3) plane with the law's components
         L, psi, phi = along_track.angles_from_vector(r)
@@ -141,7 +141,8 @@ def test_simulated_thrust_orthogonal_to_line_of_sight(table51):
     problem = build(table51)
     y = propagate(problem)
     r, rd = y[:, 0:3] - y[:, 6:9], y[:, 3:6] - y[:, 9:12]
-    a = np.array([thrust_feedback(*r[k], *rd[k], problem.p) for k in range(len(r))])
+    a = np.array([thrust_feedback(problem.tau[k], *r[k], *rd[k], problem.p)
+                  for k in range(len(r))])
     cos = np.abs((a * r).sum(1)) / (np.linalg.norm(a, axis=1) * np.linalg.norm(r, axis=1)
                                     + 1e-300)
     # 90 deg to the line of sight: no plume impingement (measured 3e-17)

@@ -56,6 +56,8 @@ NORMAL = ("tests/test_configurations_orbit_normal.py",)
 SRP = ("tests/test_srp.py",)
 ES = ("tests/test_electrostatics.py",)
 FS = ("tests/test_freespace.py",)
+RECONFIG = ("tests/test_reconfiguration.py",)
+PROFILES = ("tests/test_profiles.py",)
 
 EQ = PKG + "dynamics/equations.py"
 OBS = PKG + "dynamics/observe.py"
@@ -87,14 +89,29 @@ MUTANTS = [
            "hvx = c * ddx + sn * ddy - hy", CHANNELS),
     # --- control laws ------------------------------------------------------------
     Mutant("control-charge-stiffness", PKG + "control.py",
-           "return q_ref - C1 * (L - L_ref) - C2 * (L_rate - L_ref_rate)",
-           "return q_ref - C1 * (L + L_ref) - C2 * (L_rate - L_ref_rate)", RADIAL),
+           "return q_ref - L_ref * L_ref * (C1 * (L - L_ref) + C2 * (L_rate - L_ref_rate))",
+           "return q_ref - L_ref * L_ref * (C1 * (L + L_ref) + C2 * (L_rate - L_ref_rate))",
+           RADIAL),
     Mutant("control-charge-damping", PKG + "control.py",
-           "return q_ref - C1 * (L - L_ref) - C2 * (L_rate - L_ref_rate)",
-           "return q_ref - C1 * (L - L_ref) + C2 * (L_rate - L_ref_rate)", RADIAL),
+           "return q_ref - L_ref * L_ref * (C1 * (L - L_ref) + C2 * (L_rate - L_ref_rate))",
+           "return q_ref - L_ref * L_ref * (C1 * (L - L_ref) - C2 * (L_rate - L_ref_rate))",
+           RADIAL),
+    Mutant("control-charge-reference-scaling", PKG + "control.py",
+           "return q_ref - L_ref * L_ref * (C1", "return q_ref - L_ref * (C1",
+           RECONFIG),
+    Mutant("control-reference-charge-cube", PKG + "control.py",
+           "q = q_static * (L_ref * L_ref * L_ref)", "q = q_static * (L_ref * L_ref)",
+           RECONFIG),
+    Mutant("control-feedforward", PKG + "control.py",
+           "        q += L_ref_accel * (L_ref * L_ref)", "        q -= L_ref_accel * (L_ref * L_ref)",
+           RECONFIG),
+    Mutant("control-saturation", PKG + "control.py", "        if Q < -q_max:\n            return -q_max, True",
+           "        if Q < -q_max:\n            return q_max, True", RECONFIG),
     Mutant("control-thrust-gain-order", PKG + "control.py",
-           "p[L_REF], p[GAINS],\n                                   p[GAINS + 1])",
-           "p[L_REF], p[GAINS + 1],\n                                   p[GAINS])", ALONG),
+           "lr, p[P.GAINS],\n                                   p[P.GAINS + 1])",
+           "lr, p[P.GAINS + 1],\n                                   p[P.GAINS])", ALONG),
+    Mutant("control-thrust-reference-length", PKG + "control.py",
+           "    lr = reference_state(tau, p)[0]", "    lr = p[P.L_REF]", RECONFIG),
     Mutant("control-along-track-f1", PKG + "configurations/along_track.py",
            "    f1 = l_ref * k1 * psi", "    f1 = l_ref * k1 * psi * 0.5", ALONG + CHANNELS),
     Mutant("control-along-track-b3", PKG + "configurations/along_track.py",
@@ -108,8 +125,10 @@ MUTANTS = [
            "phi_rate = (y * (x * vx + z * vz) - rho2 * vy) / (rho * L2)",
            "phi_rate = (y * (x * vx + z * vz) - rho2 * vy) / (rho * L)", NORMAL + CHANNELS),
     # --- the observer ------------------------------------------------------------
-    Mutant("observe-charge-rate", OBS, "charge_feedback(L, L_rate, p[L_REF], 0.0,",
-           "charge_feedback(L, 0.0, p[L_REF], 0.0,", CHANNELS),
+    Mutant("observe-charge-rate", OBS, "Qn, saturated = commanded_charge(tau, L, L_rate, p)",
+           "Qn, saturated = commanded_charge(tau, L, 0.0, p)", CHANNELS),
+    Mutant("observe-dL-reference", OBS, "    out[1] = (L - lr) * l0", "    out[1] = (L - 1.0) * l0",
+           RECONFIG),
     Mutant("observe-cm-weights", OBS, "cx = (m1 * y[0] + m2 * y[6]) / M",
            "cx = (m2 * y[0] + m1 * y[6]) / M", CHANNELS),
     Mutant("observe-cm-rotation", OBS, "ux, uy, uz = cvx - py, cvy + px, cvz",
@@ -170,8 +189,22 @@ MUTANTS = [
            "    return -3.0 * charge_unit(m1, m2, l_ref, omega, k_c)",
            "    return -2.0 * charge_unit(m1, m2, l_ref, omega, k_c)", RADIAL),
     Mutant("linear-radial-coupling", PKG + "configurations/radial.py",
-           "          [-3, 0, 0, -2 / l_ref, 0, 0],", "          [-3, 0, 0, 2 / l_ref, 0, 0],",
-           RADIAL),
+           "          [-3, -2 * k, 2 * k / l_ref, -2 / l_ref, 0, 0],",
+           "          [-3, -2 * k, 2 * k / l_ref, 2 / l_ref, 0, 0],", RADIAL),
+    Mutant("linear-radial-rate-damping", PKG + "configurations/radial.py",
+           "          [-3, -2 * k, 2 * k / l_ref, -2 / l_ref, 0, 0],",
+           "          [-3, -1 * k, 2 * k / l_ref, -2 / l_ref, 0, 0],",
+           ("tests/test_linear_reconfiguration.py",)),
+    # --- reference profiles (chapters 6, 8) --------------------------------------
+    Mutant("profile-ramp-rate", PKG + "profiles.py", "        return l0 + rate * (t - t0), rate, 0.0",
+           "        return l0 + rate * (t - t1), rate, 0.0", PROFILES),
+    Mutant("profile-smooth-accel", PKG + "profiles.py",
+           "    Ldd = rate * (_sech2(x0) / (2.0 * sig0) - _sech2(x1) / (2.0 * sig1))",
+           "    Ldd = rate * (_sech2(x0) / (2.0 * sig0) - _sech2(x1) / (2.0 * sig0))", PROFILES),
+    Mutant("profile-sigma-min", PKG + "profiles.py",
+           "return abs(rate) / (6.0 * omega**2 * L + 2.0 * k_c * Q * (m1 + m2) / (m1 * m2 * L * L))",
+           "return abs(rate) / (6.0 * omega**2 * L + 2.0 * k_c * Q * (m1 + m2) / (m1 * m2 * L))",
+           PROFILES),
 ]
 
 

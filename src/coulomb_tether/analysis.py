@@ -149,12 +149,29 @@ def analyze(scenario):
         hurwitz=ok,
         routh_first_column=first_column(list(coeffs)),
         decoupled=decoupled,
-        steady_state_offsets=steady_state_offsets(config, l0, g, rate),
+        steady_state_offsets=_steady_offsets(config, l0, g, rate),
         srp_offsets=srp_offsets(scenario) if scenario.srp.enabled else None,
         certificate=certificate(scenario),
         sigma_min=(None if q_max is None
                    else transition_limits(profile, m1, m2, omega, q_max)),
     )
+
+
+def _steady_offsets(config, l0, g, rate):
+    """``steady_state_offsets``, or ``{}`` with a warning when the closed loop is singular.
+
+    Gains with a closed-loop eigenvalue at 0 (e.g. C1~ = 0 along-track) leave no
+    steady state under the reference-rate disturbance.
+    """
+    try:
+        return steady_state_offsets(config, l0, g, rate)
+    except np.linalg.LinAlgError:
+        import warnings
+
+        warnings.warn("the closed loop has an eigenvalue at 0: no steady state under the "
+                      "reference rate, so no steady_state_offsets", RuntimeWarning,
+                      stacklevel=3)
+        return {}
 
 
 def transition_limits(profile, m1, m2, omega, q_max):

@@ -196,7 +196,8 @@ def _orthogonality(ds):
     problem = build(Scenario(_toml_dict(ds)))
     y = propagate(problem)
     r, rd = y[:, 0:3] - y[:, 6:9], y[:, 3:6] - y[:, 9:12]
-    a = np.array([thrust_feedback(*r[k], *rd[k], problem.p) for k in range(len(r))])
+    a = np.array([thrust_feedback(problem.tau[k], *r[k], *rd[k], problem.p)
+                  for k in range(len(r))])
     na = np.linalg.norm(a, axis=1) * np.linalg.norm(r, axis=1)
     keep = na > 0
     return float(np.max(np.abs((a * r).sum(1))[keep] / na[keep]))
