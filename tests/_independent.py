@@ -1,12 +1,15 @@
 """An independent model of the two-craft Coulomb tether, for checking ``simulate``.
 
-Written again from the dissertation (chapters 4-5) and shares no code with the
+Written again from the dissertation (chapters 4-9) and shares no code with the
 package: nothing is imported from ``coulomb_tether``; a scenario is read only through
 its resolved mapping (``Scenario.to_dict()``), whose SI values it takes as given.
 What it re-derives on its own: the chief orbit, the tilde -> physical gains and their
 design rules, the reference charge, the charge feedback law and the charge allocation,
 the hybrid thrust laws with their body axes, the Debye factor, solar radiation
-pressure, the initial conditions, the equations of motion and the observer.
+pressure, the initial conditions, the equations of motion and the observer; for a
+reconfiguration (chapters 6-9) also the reference profiles (ramp, and the tanh
+transitions of Eq. 8.1-8.6), the charge law about L_ref(t) with its feed-forward term
+(Eq. 6.5, 8.11, 9.11) and the charge limit.
 
 Formulation (deliberately unlike the engine, which integrates each craft's offset from
 the chief in nondimensional units): SI units, seconds, in the rotating Hill frame of
@@ -28,15 +31,25 @@ circular chief). Integrated with SciPy's DOP853 at a tight tolerance.
 
 Channel definitions (those of the dataset, SI):
 
-- L, dL = L - L0 (m); the configuration's two angles (rad) of r resolved in the Hill
+- L, dL = L - L_ref(t) (m); the configuration's two angles (rad) of r resolved in the Hill
   frame of the formation centre of mass (o_r along its position, o_h along its
   orbital angular momentum);
-- Q (C^2): the commanded charge product of Eq. 4.18/4.20, 5.10, 5.23,
-  ``Q = [Q_ref - mu_red L0^2 (C1 dL + C2 L') / k_c] / f(L0)`` with the Debye factor
-  f(L0) compensated (1 in vacuum); ``q1 = sqrt|Q|``, ``q2 = sign(Q) q1`` (C);
+- Q (C^2): the commanded charge product of Eq. 4.18/4.20, 5.10, 5.23 and, about a
+  moving reference, Eq. 6.5, 6.9, 8.11, 9.5, 9.11, 9.15:
+  ``Q = [Q_ref(t) - mu_red L_ref^2 (C1 dL + C2 (L' - L'_ref)) / k_c] / f(L_ref)``,
+  ``Q_ref(t) = Q_static(L_ref) [+ mu_red L_ref^2 L''_ref / k_c with feed-forward]``,
+  with the Debye factor f at L_ref compensated (1 in vacuum), then clipped to
+  ``|Q| <= q_max^2``; ``q1 = sqrt|Q|``, ``q2 = sign(Q) q1`` (C);
 - cm_offset (m): the distance of the centre of mass from the chief;
 - F1, F2, F3 (N): craft 1's thrust along its body axes b1, b2, b3 (craft 2 thrusts
-  the opposite); the thrust laws act on r and r' in the chief's Hill frame.
+  the opposite); the thrust laws act on r and r' in the chief's Hill frame, scaled by
+  L_ref(t) (Eq. 9.6-9.7, 9.16-9.17);
+- for a changing reference or a charge limit only (the regulation channel set stays
+  that of chapters 4-5 otherwise): L_ref (m), L_ref_rate (m/s) and saturated (1 where
+  the commanded charge was clipped, else 0).
+
+The ramp's rate jumps at its corners and the tanh transitions are short, so the
+integration is split at the corners and steps at most sigma inside a transition.
 """
 
 import math
@@ -87,6 +100,94 @@ def angles_of(configuration, x, y, z):
 
 
 # ---------------------------------------------------------------------------
+# Reference length profiles (Sec. 6.4, 9.4; smooth transitions Eq. 8.1-8.6)
+# ---------------------------------------------------------------------------
+
+#: a tanh transition spans its centre +- 16 sigma (Sec. 8.2)
+_SPAN = 16.0
+
+
+def _softplus_tail(x):
+    """``ln(1 + e^(-2|x|))`` (dimensionless): ln cosh x = |x| - ln 2 + this."""
+    return np.log1p(np.exp(-2.0 * np.abs(x)))
+
+
+def _ramp_up(t, tc, s):
+    """``int_0^t (1 + tanh((u - tc)/s)) / 2 du`` (s), with tc >= 16 s.
+
+    Substituting v = (u - tc)/s, (1 + tanh v)/2 - H(v) is odd in v, so the integral is
+    ``max(t - tc, 0) + s/2 [ln(1 + e^(-2|t - tc|/s)) - ln(1 + e^(-2 tc/s))]``.
+    """
+    x = (t - tc) / s
+    return np.maximum(t - tc, 0.0) + 0.5 * s * (_softplus_tail(x) - _softplus_tail(tc / s))
+
+
+def _sech2(x):
+    """``sech^2 x`` without overflow."""
+    e = np.exp(-2.0 * np.abs(x))
+    return 4.0 * e / (1.0 + e) ** 2
+
+
+def profile(ref):
+    """A reference profile ``t -> (L_ref, L'_ref, L''_ref)`` (m, m/s, m/s^2).
+
+    Parameters
+    ----------
+    ref : dict
+        The scenario's resolved [reference] table (SI).
+
+    Ramp: rate ``K_L = (L1 - L0) / duration`` on the open interval (start, start +
+    duration), 0 outside (the corners' impulse of L''_ref has no finite value: 0).
+    Smooth: ``L'_ref = K_L [F(t; t_s, s_s) - F(t; t_e, s_e)]`` with F of Eq. 8.1, the
+    centres ``t_s = start + 16 s_s`` and ``t_e = start + duration - 16 s_e``, and K_L
+    such that L_ref(inf) = L1: by the odd symmetry of :func:`_ramp_up`,
+    ``int_0^inf (F_s - F_e) dt = t_e - t_s - s_s/2 ln(1 + e^(-2 t_s/s_s))
+    + s_e/2 ln(1 + e^(-2 t_e/s_e))``.
+    """
+    kind, L0 = ref["kind"], float(ref["L0"])
+    if kind == "constant":
+        return lambda t: (np.full_like(np.asarray(t, float), L0),) + (
+            np.zeros_like(np.asarray(t, float)),) * 2
+    L1, start, T = float(ref["L1"]), float(ref.get("start", 0.0)), float(ref["duration"])
+    if kind == "ramp":
+        K = (L1 - L0) / T
+
+        def ramp(t):
+            t = np.asarray(t, float)
+            inside = (t > start) & (t < start + T)
+            return (L0 + K * np.clip(t - start, 0.0, T), np.where(inside, K, 0.0),
+                    np.zeros_like(t))
+        return ramp
+    ss, se = (float(v) for v in ref["sigma"])
+    ts, te = start + _SPAN * ss, start + T - _SPAN * se
+    span = (te - ts - 0.5 * ss * float(_softplus_tail(ts / ss))
+            + 0.5 * se * float(_softplus_tail(te / se)))
+    K = (L1 - L0) / span
+
+    def smooth(t):
+        t = np.asarray(t, float)
+        xs, xe = (t - ts) / ss, (t - te) / se
+        return (L0 + K * (_ramp_up(t, ts, ss) - _ramp_up(t, te, se)),
+                0.5 * K * (np.tanh(xs) - np.tanh(xe)),
+                K * (_sech2(xs) / (2.0 * ss) - _sech2(xe) / (2.0 * se)))
+    return smooth
+
+
+def profile_breaks(ref):
+    """Times (s) where the profile's rate jumps (ramp corners) and the windows
+    ``(t_c - 16 sigma, t_c + 16 sigma, sigma)`` of its tanh transitions."""
+    kind = ref["kind"]
+    if kind == "constant":
+        return [], []
+    start, T = float(ref.get("start", 0.0)), float(ref["duration"])
+    if kind == "ramp":
+        return [start, start + T], []
+    ss, se = (float(v) for v in ref["sigma"])
+    ts, te = start + _SPAN * ss, start + T - _SPAN * se
+    return [], [(ts - _SPAN * ss, ts + _SPAN * ss, ss), (te - _SPAN * se, te + _SPAN * se, se)]
+
+
+# ---------------------------------------------------------------------------
 # Parameters from a scenario
 # ---------------------------------------------------------------------------
 
@@ -124,18 +225,19 @@ def parameters(scenario):
     -------
     dict
         ``m1, m2`` (kg), ``M`` (kg), ``mu_red`` (kg), ``W`` (rad/s), ``R`` (m),
-        ``L0`` (m), ``Q_ref`` (C^2, screening compensated), ``G1`` (C^2/m),
-        ``G2`` (C^2 s/m) the charge feedback coefficients, the thrust gains in
-        physical units (``K1``, ``K2``, ``K3``), ``f0`` the Debye factor at L0,
-        ``inv_ld`` (1/m), ``yukawa`` (bool), ``srp1``, ``srp2`` (m/s^2, inertial),
-        ``times`` (s), and the initial deviations.
+        ``L0`` (m), ``q_static`` (C^2/m^3: the static charge product is
+        ``q_static L_ref^3``), ``c1`` (1/s^2), ``c2`` (1/s) the charge feedback gains,
+        the thrust gains in physical units (``K1``, ``K2``, ``K3``), ``inv_ld``
+        (1/m), ``yukawa`` (bool), ``compensate`` (bool), ``feedforward`` (bool),
+        ``Q_max`` (C^2, inf without a limit), ``ref`` the profile (:func:`profile`),
+        ``breaks`` and ``windows`` (:func:`profile_breaks`), ``tracking`` (bool: the
+        reference and limit channels are observed), ``srp1``, ``srp2`` (m/s^2,
+        inertial), ``contact`` (m, r1 + r2), ``times`` (s), and the initial deviations.
     """
     d = scenario.to_dict()
     conf = d["configuration"]
     if conf not in _ANGLES:
         raise ValueError(f"configuration {conf!r} is not covered")
-    if d["reference"]["kind"] != "constant":
-        raise ValueError("only a constant reference length is covered")
     control = d["control"]
     if control.get("reference_charge", "linearized") != "linearized":
         raise ValueError("only the linearised reference charge is covered")
@@ -147,19 +249,18 @@ def parameters(scenario):
     L0 = float(d["reference"]["L0"])
     g = _tilde_gains(conf, control)
 
-    # Debye factor of the force (Eq. 4.2, or the Yukawa gradient), compensated at L0
-    ld = float(d.get("plasma", {}).get("debye_length", math.inf))
-    yukawa = d.get("plasma", {}).get("screening", "dissertation") == "yukawa"
+    # Debye factor of the force (Eq. 4.2, or the Yukawa gradient), compensated at L_ref
+    plasma = d.get("plasma", {})
+    ld = float(plasma.get("debye_length", math.inf))
+    yukawa = plasma.get("screening", "dissertation") == "yukawa"
     inv_ld = 0.0 if math.isinf(ld) else 1.0 / ld
-    f0 = math.exp(-L0 * inv_ld) * ((1.0 + L0 * inv_ld) if yukawa else 1.0)
 
-    # Eq. 4.7 (radial), 5.1 (along-track), 5.6 (orbit-normal)
-    unit = W**2 * L0**3 * mu_red / K_C
-    q_ref = {"radial": -3.0 * unit, "along-track": 0.0, "orbit-normal": unit}[conf]
-    # Eq. 4.18 / 5.10 / 5.23: dQ = mu_red L0^2 / k_c (-C1 dL - C2 dL'), C1 = C1~ W^2,
-    # C2 = C2~ W
-    G1 = mu_red * L0**2 * g["C1"] * W**2 / K_C
-    G2 = mu_red * L0**2 * g["C2"] * W / K_C
+    # Eq. 4.7 (radial), 5.1 (along-track), 5.6 (orbit-normal), at L_ref (Eq. 6.5, 9.11):
+    # the gravity-gradient stiffness (3, 0, -1) Omega^2 L balanced by k_c Q / (mu L^2)
+    unit = W**2 * mu_red / K_C
+    q_static = {"radial": -3.0 * unit, "along-track": 0.0, "orbit-normal": unit}[conf]
+    q_max = control.get("q_max")
+    ref = d["reference"]
 
     if conf == "along-track":          # K1 = K1~ W^2 (Eq. 5.14), K2 = K2~ W (Eq. 5.21)
         K = (g["K1"] * W**2, g["K2"] * W, 0.0)
@@ -182,10 +283,19 @@ def parameters(scenario):
         a2 = -p * srp["areas"][1] / m2 * sun
 
     sim = d["simulation"]
+    breaks, windows = profile_breaks(ref)
     return {"configuration": conf, "m1": m1, "m2": m2, "M": M, "mu_red": mu_red, "W": W,
-            "R": (mu / W**2) ** (1.0 / 3.0), "L0": L0, "Q_ref": q_ref / f0,
-            "G1": G1 / f0, "G2": G2 / f0, "K1": K[0], "K2": K[1], "K3": K[2],
-            "f0": f0, "inv_ld": inv_ld, "yukawa": yukawa, "srp1": a1, "srp2": a2,
+            "R": (mu / W**2) ** (1.0 / 3.0), "L0": L0, "q_static": q_static,
+            # Eq. 4.18 / 5.10 / 5.23 with C1 = C1~ W^2, C2 = C2~ W
+            "c1": g["C1"] * W**2, "c2": g["C2"] * W,
+            "K1": K[0], "K2": K[1], "K3": K[2],
+            "inv_ld": inv_ld, "yukawa": yukawa,
+            "compensate": bool(plasma.get("compensate", True)),
+            "feedforward": bool(ref.get("feedforward", False)),
+            "Q_max": math.inf if q_max is None else float(q_max) ** 2,
+            "ref": profile(ref), "breaks": breaks, "windows": windows,
+            "tracking": ref["kind"] != "constant" or q_max is not None,
+            "contact": float(sum(d["craft"]["radius"])), "srp1": a1, "srp2": a2,
             "times": np.linspace(0.0, float(sim["duration"]), int(sim["samples"])),
             "initial": d["initial"], "angles": _ANGLES[conf],
             "thrusters": _THRUSTERS[conf]}
@@ -225,20 +335,35 @@ def differential_gravity(rho, par):
     return out
 
 
-def charge_product(L, L_rate, par):
-    """Commanded charge product Q (C^2) at separation L (m) and rate L' (m/s)."""
-    return par["Q_ref"] - par["G1"] * (L - par["L0"]) - par["G2"] * L_rate
-
-
 def debye(L, par):
     """Screening factor of the Coulomb force at separation L (m)."""
     x = L * par["inv_ld"]
     return np.exp(-x) * ((1.0 + x) if par["yukawa"] else 1.0)
 
 
-def thrust(r, v, par):
-    """Craft 1's thrust (N) along its body axes and in Hill axes, from the chief-frame
-    relative position r (m) and its Hill-frame rate v (m/s); each (3,) or (3, n).
+def unclipped_charge(t, L, L_rate, par):
+    """The charge product (C^2) the law asks for at time t (s), separation L (m) and
+    rate L' (m/s), before the charge limit."""
+    Lr, Lr_rate, Lr_acc = par["ref"](t)
+    Q = par["q_static"] * Lr**3
+    if par["feedforward"]:                          # Eq. 8.11
+        Q = Q + par["mu_red"] * Lr**2 * Lr_acc / K_C
+    Q = Q - par["mu_red"] * Lr**2 / K_C * (par["c1"] * (L - Lr)
+                                            + par["c2"] * (L_rate - Lr_rate))
+    if par["compensate"]:
+        Q = Q / debye(Lr, par)
+    return Q
+
+
+def charge_product(t, L, L_rate, par):
+    """Commanded charge product Q (C^2), clipped to the limit ``|Q| <= q_max^2``."""
+    return np.clip(unclipped_charge(t, L, L_rate, par), -par["Q_max"], par["Q_max"])
+
+
+def thrust(t, r, v, par):
+    """Craft 1's thrust (N) along its body axes and in Hill axes at time t (s), from the
+    chief-frame relative position r (m) and its Hill-frame rate v (m/s); each (3,) or
+    (3, n).
 
     Returns
     -------
@@ -248,14 +373,14 @@ def thrust(r, v, par):
         The same force in Hill components (N); craft 2 thrusts the opposite.
 
     Along-track (Eq. 5.14, 5.21, Fig. 5.5): craft 1 thrusts +F1 b1 and -F3 b3 with
-    F1 = mu_red L0 K1 psi, F3 = mu_red L0 K2 phi_dot. Orbit-normal (Eq. 5.25-5.26):
-    craft 1 thrusts -F1 b1 + F2 b2 with F1 = mu_red L0 K2 theta,
-    F2 = mu_red L0 (K1 phi + K3 phi_dot); the signs make the linearised angle equations
+    F1 = mu_red L_ref K1 psi, F3 = mu_red L_ref K2 phi_dot. Orbit-normal (Eq. 5.25-5.26):
+    craft 1 thrusts -F1 b1 + F2 b2 with F1 = mu_red L_ref K2 theta,
+    F2 = mu_red L_ref (K1 phi + K3 phi_dot), L_ref at t (Eq. 9.6-9.7, 9.16-9.17); the signs make the linearised angle equations
     those of Eq. 5.15a, 5.22 and 5.27 (derived: theta'' + 2 phi' - 4 theta = a_x / L,
     phi'' - 2 theta' - phi = -a_y / L about the orbit-normal equilibrium).
     The body axes are built geometrically from r rather than from the angles.
     """
-    conf, s = par["configuration"], par["mu_red"] * par["L0"]
+    conf, s = par["configuration"], par["mu_red"] * par["ref"](t)[0]
     x, y, z = r
     L = np.sqrt(x * x + y * y + z * z)
     L_rate = (x * v[0] + y * v[1] + z * v[2]) / L
@@ -305,13 +430,29 @@ def rhs(t, y, par):
     g1 = differential_gravity(pc + m2 / M * r, par)
     g2 = differential_gravity(pc - m1 / M * r, par)
     L = math.sqrt(r @ r)
-    Q = charge_product(L, (r @ v) / L, par)
+    Q = charge_product(t, L, (r @ v) / L, par)
     coulomb = K_C * Q * debye(L, par) / (par["mu_red"] * L**3) * r
-    _, F = thrust(r, v, par)
+    _, F = thrust(t, r, v, par)
     s1, s2 = srp_hill(t, par)
     acc_c = _rotating(pc, vc, W) + (m1 * g1 + m2 * g2) / M + (m1 * s1 + m2 * s2) / M
     acc_r = _rotating(r, v, W) + g1 - g2 + coulomb + F / par["mu_red"] + s1 - s2
     return np.concatenate([vc, acc_c, v, acc_r])
+
+
+class Contact(Exception):
+    """The separation fell to r1 + r2 at ``time`` (s)."""
+
+    def __init__(self, time):
+        self.time = time
+        super().__init__(f"contact at t = {time:.9g} s")
+
+
+def _separation(t, y, par):
+    return math.sqrt(y[6:9] @ y[6:9]) - par["contact"]
+
+
+_separation.terminal = True
+_separation.direction = -1
 
 
 def integrate(par, *, rtol=1e-13, atol=1e-14, atol_cm=1e-17):
@@ -319,20 +460,39 @@ def integrate(par, *, rtol=1e-13, atol=1e-14, atol_cm=1e-17):
 
     ``atol`` (m) applies to r, ``atol_cm`` (m) to the centre of mass, whose offset from
     the chief is only ~1e-4 m without SRP; rates get the same tolerances times Omega.
+    The run is split at the profile's corners and at the edges of its transitions,
+    stepping at most sigma inside a transition. Raises :class:`Contact` when the
+    separation falls to r1 + r2.
     """
     W = par["W"]
     t = par["times"]
     tol = np.repeat([atol_cm, atol_cm * W, atol, atol * W], 3)
-    sol = solve_ivp(rhs, (t[0], t[-1]), initial_state(par), method="DOP853", t_eval=t,
-                    rtol=rtol, atol=tol, args=(par,))
-    if not sol.success:
-        raise RuntimeError(sol.message)
-    return sol.y
+    edges = set(par["breaks"]) | {e for w in par["windows"] for e in w[:2]}
+    edges = sorted({t[0], t[-1]} | {e for e in edges if t[0] < e < t[-1]})
+    out = np.empty((12, t.size))
+    y0 = initial_state(par)
+    for a, b in zip(edges[:-1], edges[1:]):
+        pick = (t >= a) & ((t < b) if b < t[-1] else (t <= b))
+        steps = [w[2] for w in par["windows"] if w[0] <= a and b <= w[1]]
+        n = int(pick.sum())
+        sol = solve_ivp(rhs, (a, b), y0, method="DOP853",
+                        t_eval=np.append(t[pick], b) if n == 0 or t[pick][-1] < b
+                        else t[pick], rtol=rtol, atol=tol, args=(par,),
+                        events=_separation, max_step=min(steps) if steps else np.inf)
+        if sol.status == 1:
+            raise Contact(float(sol.t_events[0][0]))
+        if not sol.success:
+            raise RuntimeError(sol.message)
+        out[:, pick] = sol.y[:, :n]
+        y0 = sol.y[:, -1]
+    return out
 
 
 def observe(par, Y):
-    """The dataset's channels (SI) from states ``Y`` (12, samples)."""
-    W, L0 = par["W"], par["L0"]
+    """The dataset's channels (SI) from states ``Y`` (12, samples); with
+    ``par["tracking"]`` also ``Q_unclipped`` (C^2), the charge product the law asked
+    for before the limit (no dataset channel: what ``saturated`` is judged by)."""
+    W = par["W"]
     pc, vc, r, v = Y[0:3], Y[3:6], Y[6:9], Y[9:12]
     # Hill frame of the centre of mass: position and inertial velocity (rotating axes)
     P = pc + np.array([par["R"], 0.0, 0.0])[:, None]
@@ -345,12 +505,19 @@ def observe(par, Y):
     L = np.linalg.norm(r, axis=0)
     L_rate = np.sum(r * v, axis=0) / L
     a1, a2 = angles_of(par["configuration"], xr, yr, zr)
-    Q = charge_product(L, L_rate, par)
+    t = par["times"]
+    Q_asked = unclipped_charge(t, L, L_rate, par)
+    Q = charge_product(t, L, L_rate, par)
     q1 = np.sqrt(np.abs(Q))
-    out = {"L": L, "dL": L - L0, par["angles"][0]: a1, par["angles"][1]: a2, "Q": Q,
+    L_ref, L_ref_rate, _ = par["ref"](t)
+    out = {"L": L, "dL": L - L_ref, par["angles"][0]: a1, par["angles"][1]: a2, "Q": Q,
            "q1": q1, "q2": np.sign(Q) * q1, "cm_offset": np.linalg.norm(pc, axis=0)}
-    comps, _ = thrust(r, v, par)
+    comps, _ = thrust(t, r, v, par)
     out.update(comps)
+    if par["tracking"]:
+        out.update(L_ref=L_ref, L_ref_rate=L_ref_rate,
+                   saturated=(np.abs(Q_asked) > par["Q_max"]).astype(float),
+                   Q_unclipped=Q_asked)
     return out
 
 
