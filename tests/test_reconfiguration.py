@@ -174,6 +174,64 @@ def test_independent_model_is_converged(case):
         assert np.max(error(ch, tight, ref)) <= tol / 10, ch
 
 
+def test_charge_limit_clips_where_the_law_asks_for_more():
+    """radial-contract with q_max = 1.45 uC: saturated is 1 exactly where the
+    independent law's unclipped |Q| exceeds q_max^2 (the first 4 samples; the nearest
+    sample is 1.0% from the limit, far beyond the 5e-12 agreement of Q), and the
+    carried |Q| never exceeds q_max^2, equal to it while clipped."""
+    case = "radial-contract-limited"
+    limit = scenario(case).control.q_max ** 2
+    _, ref = reference(case)
+    ratio = np.abs(ref["Q_unclipped"]) / limit
+    assert np.min(np.abs(ratio - 1.0)) > 5e-3
+    expected = (ratio > 1.0).astype(float)
+    assert 0 < expected.sum() < expected.size
+    for dyn in DYNAMICS:
+        value = engine(case, dyn)
+        np.testing.assert_array_equal(value["saturated"], expected)
+        assert np.all(np.abs(value["Q"]) <= limit)
+        np.testing.assert_array_equal(np.abs(value["Q"][expected == 1.0]), limit)
+
+
+@pytest.mark.parametrize("dynamics", DYNAMICS)
+def test_collision_when_the_limit_cannot_hold_the_contraction(dynamics):
+    """orbit-normal-contract with q_max = 0.1 uC: the repulsion the gravity gradient
+    needs (0.83 uC at 25 m) is out of reach, the craft fall together, and the run
+    reports the collision at the time the independent model finds the separation at
+    r1 + r2 (measured 21958.818 s; agreement 2e-17 relative, inertial 2e-10)."""
+    s = load_scenario("orbit-normal-contract").replace(
+        {"simulation.duration": DAYS2, "simulation.samples": SAMPLES,
+         "control.q_max": 1e-7, "simulation.dynamics": dynamics})
+    with pytest.raises(ind.Contact) as contact:
+        ind.solve(s)
+    with pytest.raises(CollisionError) as err:
+        simulate(s, model="nonlinear")
+    assert err.value.time == pytest.approx(contact.value.time, rel=1e-8)
+    assert "collision" in str(err.value)
+
+
+@pytest.mark.xfail(strict=True, reason="the linear model about L_ref(t) differs from "
+                   "the nonlinear one at first order in the ramp (measured ratio 2.0)")
+def test_linear_matches_nonlinear_quadratically_for_a_ramp():
+    """Halving the initial deviations and the ramp (L1 - L0) together shrinks the
+    linear/nonlinear dL difference 4x (second order), as for regulation.
+
+    Measured (radial-expand, 2 days): 3.877e-3 m and 1.944e-3 m at eps = 0.02, 0.01,
+    ratio 1.99; the ramp alone gives the same first-order ratio, the deviations alone
+    3.996. The nonlinear run agrees with the independent model to 1e-11 m, so the
+    linearisation about the moving reference misses a term linear in L'_ref."""
+    errs = []
+    for eps in (0.02, 0.01):
+        s = load_scenario("radial-expand").replace(
+            {"initial.dL": 0.5 * eps, "initial.psi": 0.1 * eps, "initial.theta": 0.1 * eps,
+             "reference.L1": 25.0 + 10.0 * eps, "simulation.duration": DAYS2,
+             "simulation.samples": 97})
+        ds = simulate(s)
+        errs.append(float(np.abs(ds.dL.sel(model="nonlinear")
+                                 - ds.dL.sel(model="linear")).max()))
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.01)
+
+
 def measure():
     """Print the agreement per case, formulation and channel: the largest error, the
     independent model's own change with its tolerances tightened, and (once the table
