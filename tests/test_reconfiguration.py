@@ -210,16 +210,13 @@ def test_collision_when_the_limit_cannot_hold_the_contraction(dynamics):
     assert "collision" in str(err.value)
 
 
-@pytest.mark.xfail(strict=True, reason="the linear model about L_ref(t) differs from "
-                   "the nonlinear one at first order in the ramp (measured ratio 2.0)")
 def test_linear_matches_nonlinear_quadratically_for_a_ramp():
     """Halving the initial deviations and the ramp (L1 - L0) together shrinks the
     linear/nonlinear dL difference 4x (second order), as for regulation.
 
-    Measured (radial-expand, 2 days): 3.877e-3 m and 1.944e-3 m at eps = 0.02, 0.01,
-    ratio 1.99; the ramp alone gives the same first-order ratio, the deviations alone
-    3.996. The nonlinear run agrees with the independent model to 1e-11 m, so the
-    linearisation about the moving reference misses a term linear in L'_ref."""
+    Measured (radial-expand, 2 days): 1.452e-4 m and 3.640e-5 m at eps = 0.02, 0.01,
+    ratio 3.989. (Before the linear model applied the jump of dL' = L' - L'_ref at the
+    ramp's end corner, the ratio was 2: a first-order miss.)"""
     errs = []
     for eps in (0.02, 0.01):
         s = load_scenario("radial-expand").replace(
@@ -230,6 +227,7 @@ def test_linear_matches_nonlinear_quadratically_for_a_ramp():
         errs.append(float(np.abs(ds.dL.sel(model="nonlinear")
                                  - ds.dL.sel(model="linear")).max()))
     assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.01)
+    assert errs[1] < 1e-4      # second order: 3.6e-5 m at eps = 0.01
 
 
 def measure():

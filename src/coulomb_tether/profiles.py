@@ -85,7 +85,7 @@ def profile_state(t, kind, l0, rate, t0, t1, sig0, sig1):
     if kind == 0.0:
         return l0, 0.0, 0.0
     if kind == 1.0:
-        if t <= t0:
+        if t < t0:          # the rate switches on at t0 itself: a ramp from t = 0 moves at once
             return l0, 0.0, 0.0
         if t >= t1:
             return l0 + rate * (t1 - t0), 0.0, 0.0

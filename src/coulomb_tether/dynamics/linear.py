@@ -200,9 +200,36 @@ def propagate_time_varying(problem, x0, da=None):
         return dx
 
     tau = problem.tau
-    sol = solve_ivp(fun, (tau[0], tau[-1]), np.asarray(x0, dtype=float), method="DOP853",
-                    t_eval=tau, rtol=max(problem.rtol, 1e-12), atol=1e-12)
-    if sol.status != 0 or sol.y.shape[1] != tau.size:
-        t_fail = (sol.t[-1] if sol.t.size else tau[0]) / problem.omega
-        raise IntegrationError(t_fail, f"linear model: {sol.message}")
-    return sol.y.T
+    p = problem.p
+    # a ramp's rate jumps at its corners: L''_ref is an impulse there, which moves
+    # dL' = L' - L'_ref by the jump while L' itself stays continuous. Integrate between
+    # the corners and apply each jump (the nonlinear model needs no such step).
+    corners = [c for c in ((p[P.REF_T0], p[P.REF_T1]) if p[P.REF_KIND] == 1.0 else ())
+               if tau[0] < c < tau[-1]]
+    edges = [tau[0], *corners, tau[-1]]
+    out = np.empty((tau.size, len(x0)))
+    x = np.asarray(x0, dtype=float).copy()
+    i_rate = problem.config.states.index("dL'")
+    for a, b in zip(edges[:-1], edges[1:]):
+        last = b == edges[-1]
+        sel = (tau >= a) & ((tau <= b) if last else (tau < b))
+        # the segment's samples, and its end (where the next segment starts)
+        t_eval = tau[sel] if last else np.append(tau[sel], b)
+        sol = solve_ivp(fun, (a, b), x, method="DOP853", t_eval=t_eval,
+                        rtol=max(problem.rtol, 1e-12), atol=1e-12)
+        if sol.status != 0:
+            t_fail = (sol.t[-1] if sol.t.size else a) / problem.omega
+            raise IntegrationError(t_fail, f"linear model: {sol.message}")
+        out[sel] = sol.y.T if last else sol.y.T[:-1]
+        x = sol.y[:, -1].copy()
+        if not last:
+            before = profile_rate(b, p, side=-1)
+            after = profile_rate(b, p, side=+1)
+            x[i_rate] += (before - after) * problem.l0
+    return out
+
+
+def profile_rate(tau, p, side):
+    """``L'_ref`` just before (``side = -1``) or after (``+1``) ``tau`` (L0 per tau)."""
+    eps = 1e-9 * max(1.0, abs(tau))
+    return reference_state(tau + side * eps, p)[1]
