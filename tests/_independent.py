@@ -154,7 +154,8 @@ def profile(ref):
 
         def ramp(t):
             t = np.asarray(t, float)
-            inside = (t > start) & (t < start + T)
+            # the rate is on over [start, start + T): a ramp from t = 0 moves at once
+            inside = (t >= start) & (t < start + T)
             return (L0 + K * np.clip(t - start, 0.0, T), np.where(inside, K, 0.0),
                     np.zeros_like(t))
         return ramp
