@@ -130,10 +130,12 @@ def tolerances():
     return out
 
 
-#: engine defects, by (case, formulation): the channels they spoil. The inertial form
-#: at its default rtol steps across the smooth profile's end transition (sigma = 25 s):
-#: measured dL error 2.2e-3 m from t_e on (5e-7 m before it; 1.1e-7 m at rtol 1e-13),
-#: Q 2.9e-4 of its peak. Strict: these flip to failures once the engine is fixed.
+#: engine limits, by (case, formulation): the channels they spoil. The inertial form's
+#: step control sees the absolute orbit (|r| ~ 4.2e7 m), not the relative motion, so at
+#: its default rtol it takes long steps through the smooth profile's end transition
+#: (sigma = 25 s). Restarting the integrator at the transition edges cut the dL error
+#: from 2.2e-3 m to 6.4e-6 m (5e-7 m before the transition; 1.1e-7 m at rtol 1e-13),
+#: still above the 1e-6 m tolerance. Strict: these flip to failures once it is fixed.
 KNOWN = {("radial-expand-smooth", "inertial"): ("L", "dL", "psi", "Q", "q1", "q2")}
 
 

@@ -200,6 +200,21 @@ class Profile:
                 P.REF_T0: t0 * omega, P.REF_T1: t1 * omega, P.REF_SIG0: s0 * omega,
                 P.REF_SIG1: s1 * omega}
 
+    def breaks(self):
+        """Times (s) where the profile's rate jumps or a tanh transition begins or ends.
+
+        Integrators restart there: a ramp's corners, and the edges ``t_c -+ 16 sigma``
+        of each smooth transition, which is far shorter than a step elsewhere.
+        """
+        if self.kind == "constant":
+            return []
+        t0, t1 = self.times
+        if self.kind == "ramp":
+            return [t0, t1]
+        s0, s1 = self.sigma
+        return sorted({t0 - HALF_WIDTH * s0, t0 + HALF_WIDTH * s0,
+                       t1 - HALF_WIDTH * s1, t1 + HALF_WIDTH * s1})
+
     def rate_range(self):
         """``(min, max)`` of ``L'_ref / L_ref`` over the profile, 1/s.
 

@@ -80,6 +80,10 @@ class Problem:
         """Sample times in seconds."""
         return self.tau / self.omega
 
+    def profile_breaks(self):
+        """The profile's corners and transition edges in tau (empty for a constant one)."""
+        return [t * self.omega for t in self.profile.breaks()]
+
 
 def screening_factor(scenario):
     """Debye factor f(L0) of the scenario's plasma at the reference length (1 in vacuum).

@@ -71,9 +71,22 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
     y0 = problem.y0 if dynamics == "relative" else to_inertial(0.0, problem.y0, problem.rn)
     contact = (problem.radii[0] + problem.radii[1]) / problem.l0
     out = np.empty((problem.tau.size, 12))
-    status, t_stop, _ = _engine.integrate(MODELS[dynamics], y0, problem.p, problem.tau,
-                                          rtol, atol, contact, MAX_STEPS, out)
-    raise_status(status, t_stop / problem.omega, contact * problem.l0)
+    tau = problem.tau
+    # restart the integrator at the profile's corners and transition edges, so that a
+    # long step cannot stride over a short tanh transition unseen
+    edges = [tau[0]] + [b for b in problem.profile_breaks() if tau[0] < b < tau[-1]] + [tau[-1]]
+    y = y0
+    for a, b in zip(edges[:-1], edges[1:]):
+        last = b == edges[-1]
+        sel = np.flatnonzero((tau >= a) & ((tau <= b) if last else (tau < b)))
+        t_seg = np.concatenate([[a], tau[sel][tau[sel] > a], [] if last else [b]])
+        seg = np.empty((t_seg.size, 12))
+        status, t_stop, _ = _engine.integrate(MODELS[dynamics], y, problem.p, t_seg, rtol,
+                                              atol, contact, MAX_STEPS, seg)
+        raise_status(status, t_stop / problem.omega, contact * problem.l0)
+        first = 0 if (sel.size and tau[sel[0]] == a) else 1
+        out[sel] = seg[first:first + sel.size]
+        y = seg[-1].copy()
     if dynamics == "inertial":
         out = to_relative(problem.tau, out, problem.rn)
     return out

@@ -13,7 +13,7 @@ configurations of chapter 4); it raises for anything else rather than guess.
 
 import numpy as np
 
-from .layout import CONFIG, PERTURB1, PERTURB2, YUKAWA
+from .layout import CONFIG, PERTURB1, PERTURB2, Q_MAX, REF_KIND, YUKAWA
 
 LD = np.longdouble
 #: step-number sequence of the extrapolation (order 2 * len = 12 in the macro step)
@@ -92,9 +92,11 @@ def propagate_reference(problem, *, substeps=1, progress=None):
         Largest per-step extrapolation error estimate (nondimensional state units).
     """
     p = np.asarray(problem.p, dtype=float)
-    if p[CONFIG] != 0 or np.any(p[PERTURB1:PERTURB2 + 3] != 0):
-        raise ValueError("the reference propagator covers charge control only "
-                         "(no thrusters, no perturbations)")
+    if (p[CONFIG] != 0 or np.any(p[PERTURB1:PERTURB2 + 3] != 0) or p[REF_KIND] != 0
+            or p[Q_MAX] != 0):
+        raise ValueError("the reference propagator covers charge control about a "
+                         "constant reference only (no thrusters, perturbations, profile "
+                         "or charge limit)")
     tau = np.asarray(problem.tau, dtype=LD)
     steps = np.diff(tau)
     if steps.size and np.max(np.abs(steps - steps[0])) > 1e-12 * abs(steps[0]):

@@ -8,7 +8,7 @@ charge-controlled formations (no thrusters or perturbations). When heyoka is mis
 
 import numpy as np
 
-from .layout import CONFIG, INV_DEBYE, L_REF, PERTURB1, PERTURB2
+from .layout import CONFIG, INV_DEBYE, L_REF, PERTURB1, PERTURB2, Q_MAX, REF_KIND
 
 
 def available():
@@ -21,9 +21,11 @@ def available():
 
 
 def supports(problem):
-    """True when the problem has no thrusters and no perturbations."""
+    """True for charge control about a constant reference: no thrusters, perturbations,
+    plasma, reference profile or charge limit (the Taylor system is built for that)."""
     p = problem.p
-    return p[CONFIG] == 0 and not np.any(p[PERTURB1:PERTURB2 + 3] != 0) and p[INV_DEBYE] == 0
+    return (p[CONFIG] == 0 and not np.any(p[PERTURB1:PERTURB2 + 3] != 0)
+            and p[INV_DEBYE] == 0 and p[REF_KIND] == 0 and p[Q_MAX] == 0)
 
 
 def system(problem):
