@@ -144,10 +144,13 @@ def cmd_simulate(args):
     angles = [v for v in ("psi", "theta", "phi") if v in ds]
     models = list(ds["model"].values) if "model" in ds.dims else [args.model]
     duration = float(ds["time"][-1])
-    lines = [f"{scenario.name}: {scenario.configuration} tether, L_ref = "
-             f"{scenario.reference.L0:g} m, {duration / 86400:g} days, {ds.sizes['time']} "
-             f"samples ({elapsed:.2f} s)",
-             f"  Q_ref = {ds.attrs['Q_ref']:.6g} C^2"]
+    ref = scenario.reference
+    length = (f"L_ref = {ref.L0:g} m" if ref.kind == "constant" else
+              f"L_ref = {ref.L0:g} -> {ref.L1:g} m ({ref.kind}, {ref.duration / 86400:g} "
+              f"days from t = {ref.get('start', 0.0):g} s)")
+    lines = [f"{scenario.name}: {scenario.configuration} tether, {length}, "
+             f"{duration / 86400:g} days, {ds.sizes['time']} samples ({elapsed:.2f} s)",
+             f"  Q_ref = {ds.attrs['Q_ref']:.6g} C^2 at L0"]
     tail = ds.time >= 0.9 * duration
     for m in models:
         sel = ds.sel(model=m) if "model" in ds.dims else ds
@@ -157,6 +160,13 @@ def cmd_simulate(args):
         resid = float(np.abs(sel.dL.where(tail, drop=True)).max())
         lines.append(f"  {m:>9} final: " + ", ".join(parts)
                      + f"; max|dL| over last 10 %: {resid:.3g} m")
+        if "saturated" in sel and float(sel.saturated.max()) > 0:
+            # sample-weighted: the fraction of samples clipped, times the duration
+            frac = float(sel.saturated.mean())
+            first = float(sel.time[int(np.argmax(sel.saturated.values))])
+            lines.append(f"  {m:>9} charge limit control.q_max active on {frac:.1%} of "
+                         f"the samples (about {frac * duration / 3600:.3g} h), first at "
+                         f"t = {first:.6g} s")
     # the dataset and the figure are renamed into place together, after both are written
     with plan.transaction() as tx:
         if "--out" in plan:
