@@ -26,6 +26,10 @@ CHECKS = {
         (rf"max relative difference voltage {NUM}, switch time {NUM}", 1e-11),
         (rf"unconverged: shooting {NUM}, semi-analytic {NUM}", 0),
     ],
+    "bench_reconfiguration": [
+        # numba against solve_ivp on the reconfigurations (measured 6.2e-11 m)
+        (rf"max \|dL numba - dL scipy\| over the reconfigurations {NUM} m", 1e-9),
+    ],
     "bench_propagation": [
         # W1 against the 80-bit reference: the bar (measured 2.8e-11 m, 1.0e-12 rad)
         (rf"ours \(numba DOP853, Encke\)\s+[0-9.]+ ms\s+[0-9.]+x\s+{NUM}\s+{NUM}",

@@ -30,6 +30,7 @@ from numba import njit
 
 from ..control import charge_feedback, commanded_charge, thrust_feedback
 from ..screening import screening_factor
+from .ltv import rhs_ltv
 from .layout import (C1, C2, CONFIG, INV_DEBYE, L_REF, NLEAN, PERTURB1, PERTURB2, Q_MAX,
                      Q_REF, REF_KIND, RN, W1, W2, YUKAWA)
 
@@ -256,8 +257,9 @@ def rhs_linear(t, y, p, dy):
         dy[i] = acc
 
 
-#: model name -> integer code understood by :func:`rhs`
-MODELS = {"relative": 0, "inertial": 1, "linear": 2}
+#: model name -> integer code understood by :func:`rhs` ("ltv": the linear model about
+#: a moving reference, :mod:`coulomb_tether.dynamics.ltv`)
+MODELS = {"relative": 0, "inertial": 1, "linear": 2, "ltv": 3}
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -272,8 +274,10 @@ def rhs(model, t, y, p, dy):
         rhs_relative(t, y, p, dy)
     elif model == 1:
         rhs_inertial(t, y, p, dy)
-    else:
+    elif model == 2:
         rhs_linear(t, y, p, dy)
+    else:
+        rhs_ltv(t, y, p, dy)
 
 
 def linear_params(A):

@@ -2,12 +2,13 @@
 
 import numpy as np
 
-from ..control import commanded_charge, reference_charge
+from numba import njit
+
 from ..profiles import reference_state
-from ..screening import screening_factor
 from . import engine as _engine
 from . import layout as P
 from .equations import MODELS, linear_params
+from .ltv import ltv_inputs, ltv_params
 
 
 def initial_state(problem, initial):
@@ -93,60 +94,20 @@ def time_varying(problem):
     return p[P.REF_KIND] != 0.0 or p[P.Q_MAX] != 0.0
 
 
-def _model_at(problem, tau):
-    """``(A0, B, K, d, E, lr, lrd, lrdd)`` of the linear model at ``tau``.
-
-    The configuration's linear model about ``L_ref(tau)`` with its rate (Eq. 6.12,
-    9.10, 9.18) and disturbance (Eq. 6.13, 9.19); with the feedforward reference
-    charge (Eq. 8.11) the charge also supplies ``L''_ref`` (removing it from ``d``)
-    and adds the gradient ``-2 L''_ref / L_ref`` of its ``1/L^2`` force to the dL
-    equation. ``E`` maps a relative acceleration onto the state derivatives
-    (:func:`coulomb_tether.perturbations.disturbance_input`). Lengths in m, time tau.
-    """
-    from ..perturbations import disturbance_input
-
-    config, l0, p = problem.config, problem.l0, problem.p
-    lr, lrd, lrdd = reference_state(tau, p)
-    l, r, a = lr * l0, lrd * l0, lrdd * l0
-    A0, B, K = (np.array(m, dtype=float) for m in config.linear_entries(l, problem.gains,
-                                                                         rate=r))
-    d = np.array(config.disturbance_entries(l, r, a), dtype=float)
-    if p[P.FEEDFORWARD] != 0.0:
-        i, j = config.states.index("dL'"), config.states.index("dL")
-        d[i] += a
-        A0[i, j] -= 2.0 * a / l
-    return A0, B, K, d, disturbance_input(config, l), lr, lrd, lrdd
-
-
-def _applied_inputs(problem, tau, x, B, K, lr, lrd, lrdd):
-    """``(u, Q, saturated)``: the inputs the linear model applies at ``tau``.
-
-    The thrusts are ``K x``; the charge input comes from the controller's own law
-    (:func:`coulomb_tether.control.commanded_charge`, with its compensation and its
-    limit) at ``L = L_ref + dL``, ``L' = L'_ref + dL'``: without a limit it equals the
-    ``K x`` row of the model. ``Q`` is the charge product the craft carry (C^2).
-    """
-    config, l0, p = problem.config, problem.l0, problem.p
-    u = K @ x
-    dL, dLr = x[config.states.index("dL")], x[config.states.index("dL'")]
-    Qn, saturated = commanded_charge(tau, lr + dL / l0, lrd + dLr / l0, p)
-    f = 1.0
-    if p[P.COMPENSATE] != 0.0 and p[P.INV_DEBYE] != 0.0:
-        f = screening_factor(lr * p[P.INV_DEBYE], p[P.YUKAWA] != 0.0)
-    dQ = Qn * f - reference_charge(lr, lrdd, p[P.Q_REF], p[P.FEEDFORWARD] != 0.0)
-    # dQ / Q0 with lengths / L0 -> the charge input, m per tau^2 (u_Q = L0 dQ / (Q0 lr^2))
-    u[0] = dQ * l0 / (lr * lr)
-    return u, Qn * problem.q0, saturated
-
-
-def linear_inputs(problem, x):
+def linear_inputs(problem, x, da=None):
     """The applied inputs (m per tau^2), charge product (C^2) and saturation flags.
+
+    The same compiled law as the model's right-hand side
+    (:func:`coulomb_tether.dynamics.ltv.ltv_inputs`): the thrusts ``K x``, the charge
+    from the controller's own law with its compensation and limit.
 
     Parameters
     ----------
     problem : coulomb_tether.dynamics.problem.Problem
     x : numpy.ndarray (k, 6)
         Linear-model states at ``problem.tau``.
+    da : array (3,), optional
+        The disturbance of :func:`propagate_time_varying` (does not change the inputs).
 
     Returns
     -------
@@ -155,23 +116,30 @@ def linear_inputs(problem, x):
     saturated : numpy.ndarray (k,)
         1.0 where the charge limit clipped the command.
     """
+    p = ltv_params(problem, da)
     k = x.shape[0]
-    m = len(problem.config.inputs)
-    u, Q, sat = np.empty((k, m)), np.empty(k), np.empty(k)
-    for i, tau in enumerate(problem.tau):
-        _, B, K, _, _, lr, lrd, lrdd = _model_at(problem, tau)
-        u[i], Q[i], s = _applied_inputs(problem, tau, x[i], B, K, lr, lrd, lrdd)
+    u = np.empty((k, len(problem.config.inputs)))
+    Q, sat = np.empty(k), np.empty(k)
+    _inputs_many(problem.tau, np.ascontiguousarray(x[:, :6], dtype=float), p, u, Q, sat)
+    return u, Q * problem.q0, sat
+
+
+@njit(cache=True, error_model="numpy")
+def _inputs_many(tau, x, p, u, Q, sat):
+    for i in range(tau.size):
+        Q[i], s = ltv_inputs(tau[i], x[i], p, u[i])
         sat[i] = 1.0 if s else 0.0
-    return u, Q, sat
 
 
 def propagate_time_varying(problem, x0, da=None):
     """Propagate the linear model about ``L_ref(t)``, with the charge limit.
 
-    ``x' = A0(tau) x + B(tau) u + d(tau) [+ E(tau) a_rel(tau)]`` with the inputs of
-    :func:`linear_inputs`, integrated by :func:`scipy.integrate.solve_ivp` (DOP853).
-    The model's coefficients change with the profile, and the charge limit makes it
-    piecewise linear, so the constant-coefficient engine path does not apply.
+    ``x' = A0(tau) x + B(tau) u + d(tau) + E(tau) a_rel(tau)`` with the inputs of
+    :func:`linear_inputs` (:mod:`coulomb_tether.dynamics.ltv`), through the same
+    compiled engine as the nonlinear model. A ramp's rate jumps at its corners:
+    ``L''_ref`` is an impulse there, which moves ``dL' = L' - L'_ref`` by the jump
+    while ``L'`` stays continuous; the integration restarts at each corner (and at the
+    edges of a smooth profile's transitions) and applies the jump.
 
     Parameters
     ----------
@@ -186,50 +154,33 @@ def propagate_time_varying(problem, x0, da=None):
     numpy.ndarray (k, 6)
         States at ``problem.tau``.
     """
-    from scipy.integrate import solve_ivp
-
     from ..errors import IntegrationError
 
-    def fun(tau, x):
-        A0, B, K, d, E, lr, lrd, lrdd = _model_at(problem, tau)
-        u = _applied_inputs(problem, tau, x, B, K, lr, lrd, lrdd)[0]
-        dx = A0 @ x + B @ u + d
-        if da is not None:
-            c, s = np.cos(tau), np.sin(tau)
-            dx += E @ np.array([c * da[0] + s * da[1], -s * da[0] + c * da[1], da[2]])
-        return dx
-
+    p = ltv_params(problem, da)
     tau = problem.tau
-    p = problem.p
-    # a ramp's rate jumps at its corners: L''_ref is an impulse there, which moves
-    # dL' = L' - L'_ref by the jump while L' itself stays continuous. Integrate between
-    # the corners and apply each jump (the nonlinear model needs no such step).
-    corners = [c for c in ((p[P.REF_T0], p[P.REF_T1]) if p[P.REF_KIND] == 1.0 else ())
-               if tau[0] < c < tau[-1]]
-    edges = [tau[0], *corners, tau[-1]]
-    out = np.empty((tau.size, len(x0)))
+    edges = [tau[0]] + [b for b in problem.profile_breaks() if tau[0] < b < tau[-1]] + [tau[-1]]
+    out = np.empty((tau.size, 6))
     x = np.asarray(x0, dtype=float).copy()
     i_rate = problem.config.states.index("dL'")
     for a, b in zip(edges[:-1], edges[1:]):
         last = b == edges[-1]
-        sel = (tau >= a) & ((tau <= b) if last else (tau < b))
-        # the segment's samples, and its end (where the next segment starts)
-        t_eval = tau[sel] if last else np.append(tau[sel], b)
-        sol = solve_ivp(fun, (a, b), x, method="DOP853", t_eval=t_eval,
-                        rtol=max(problem.rtol, 1e-12), atol=1e-12)
-        if sol.status != 0:
-            t_fail = (sol.t[-1] if sol.t.size else a) / problem.omega
-            raise IntegrationError(t_fail, f"linear model: {sol.message}")
-        out[sel] = sol.y.T if last else sol.y.T[:-1]
-        x = sol.y[:, -1].copy()
+        sel = np.flatnonzero((tau >= a) & ((tau <= b) if last else (tau < b)))
+        t_seg = np.concatenate([[a], tau[sel][tau[sel] > a], [] if last else [b]])
+        seg = np.empty((t_seg.size, 6))
+        status, t_stop, _ = _engine.integrate(MODELS["ltv"], x, p, t_seg, problem.rtol,
+                                              problem.atol, 0.0, 10_000_000, seg)
+        if status != 0:
+            raise IntegrationError(t_stop / problem.omega,
+                                   f"linear model: {_engine.STATUS[int(status)]}")
+        first = 0 if (sel.size and tau[sel[0]] == a) else 1
+        out[sel] = seg[first:first + sel.size]
+        x = seg[-1].copy()
         if not last:
-            before = profile_rate(b, p, side=-1)
-            after = profile_rate(b, p, side=+1)
-            x[i_rate] += (before - after) * problem.l0
+            # the jump of L'_ref across the edge (zero at a smooth profile's edges)
+            x[i_rate] += (_rate(b, p, -1) - _rate(b, p, +1)) * problem.l0
     return out
 
 
-def profile_rate(tau, p, side):
+def _rate(tau, p, side):
     """``L'_ref`` just before (``side = -1``) or after (``+1``) ``tau`` (L0 per tau)."""
-    eps = 1e-9 * max(1.0, abs(tau))
-    return reference_state(tau + side * eps, p)[1]
+    return reference_state(tau + side * 1e-9 * max(1.0, abs(tau)), p)[1]
