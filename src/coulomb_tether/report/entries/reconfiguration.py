@@ -61,6 +61,11 @@ def normal_gains(alpha):
     return {"C1": 0.0, "C2": 2.0 * math.sqrt(3.0), "K1": k1, "K2": 5.0, "K3": k3}
 
 
+def printed_normal_gains(alpha):
+    """:func:`normal_gains` with Sec. 9.3.2's printed scaling ``K3~ = alpha sqrt(K1~)``."""
+    return {**normal_gains(alpha), "K3": alpha * math.sqrt(2.7)}
+
+
 # ---------------------------------------------------------------------------
 # Computations shared by the entries
 # ---------------------------------------------------------------------------
@@ -252,12 +257,18 @@ def row_rate_convergence(t_days, threshold, thr_12):
                f"{100 * thr_12:.1f} % of K_L")
 
 
-def row_sigma_min(which, quoted, value, value_pkg):
+def row_sigma_min(which, quoted, value, note):
     """``sigma_min`` of Eq. 8.10 (s)."""
     return Row(f"sigma_min at the {which} transition (Eq. 8.10)", f"{quoted} s",
-               f"{value:.5g} s", Digits("s"), quoted, value,
-               f"k_c = 8.99e9 N m^2/C^2 of Table 8.1; with the package's k_c "
-               f"{value_pkg:.5g} s")
+               f"{value:.6g} s", Digits("s"), quoted, value,
+               "K_L = 10 m / 1.8 days, q_max = 5 uC, k_c = 8.99e9 N m^2/C^2 of Table 8.1 "
+               f"(truncated, not rounded, to the quoted digits: "
+               f"{math.trunc(value * 10**_decimals(quoted)) / 10**_decimals(quoted):g}); "
+               + note)
+
+
+def _decimals(quoted):
+    return len(quoted.split(".")[1]) if "." in quoted else 0
 
 
 def row_sigma_ratio(ratio):
@@ -429,22 +440,25 @@ def _follows_row(name, label, ds, states):
     diff = _difference(ds, states)
     scn = load_scenario(name)
     init = scn.to_dict()["initial"]
-    angles = {k: v for k, v in init.items() if k != "dL"}
-    # the computed reason: rerun with the initial angles halved; a purely second-order
-    # difference in them falls to a quarter
-    half = tuple((f"initial.{k}", 0.5 * v) for k, v in angles.items())
-    _, ds_half, _ = run(name, half)
-    diff_half = _difference(ds_half, states)
-    zero = tuple((f"initial.{k}", 0.0) for k in angles)
-    _, ds_zero, _ = run(name, zero)
-    diff_zero = _difference(ds_zero, states)
-    reason = (f"largest over {', '.join(states)}. With the initial angles halved it is "
-              f"{diff_half:.3g}, with them zero {diff_zero:.3g}: the difference is the "
-              "second-order coupling of the initial angles (the uncontrolled theta of "
-              "the radial tether foremost), which the linear model drops"
-              if diff_zero < 0.5 * diff else
-              f"largest over {', '.join(states)}; with the initial angles halved "
-              f"{diff_half:.3g}, zero {diff_zero:.3g}")
+    angles = {k: v for k, v in init.items() if k != "dL" and v != 0.0}
+    lin = ds.sel(model="linear")
+    # the size of the dropped second-order terms in the dL equation (L angle'^2 and
+    # the like) against the plotted dL
+    scale = float(np.max(np.asarray(ds.L_ref))) * max(
+        float(np.abs(lin[a]).max())**2 for a in _STATES[scn.configuration][1:]) \
+        / float(np.abs(lin.dL).max())
+    reason = (f"largest over {', '.join(states)}; second-order scale max(L_ref) "
+              f"max|angle|^2 / max|dL| = {scale:.3g}")
+    if angles:
+        # rerun with the initial angles halved: a difference second order in them
+        # falls to a quarter, one first order to a half
+        _, ds_half, _ = run(name, tuple((f"initial.{k}", 0.5 * v) for k, v in angles.items()))
+        _, ds_zero, _ = run(name, tuple((f"initial.{k}", 0.0) for k in angles))
+        reason += (f"; with the initial angles ({', '.join(angles)}) halved it is "
+                   f"{_difference(ds_half, states):.3g}, with them zero "
+                   f"{_difference(ds_zero, states):.3g}")
+    else:
+        reason += "; from zero initial errors the angles are the manoeuvre's own forced response"
     return row_follows(label, diff, reason)
 
 
@@ -605,9 +619,14 @@ def smooth_expand(ctx):
     m1, m2 = scn.craft.mass
     prof = from_scenario(scn)
     omega, q_max = scn.orbit.omega, scn.control.q_max
-    s_start = sigma_min(prof.rate, prof.L0, m1, m2, omega, q_max, k_c=K_C_TABLE)
-    s_end = sigma_min(prof.rate, prof.L1, m1, m2, omega, q_max, k_c=K_C_TABLE)
+    # Sec. 8.4 sizes sigma with K_L = 10 m / 1.8 days; the profile's plateau rate is
+    # higher, since the transitions give up part of the manoeuvre time
+    K_L = (prof.L1 - prof.L0) / prof.duration
+    s_start = sigma_min(K_L, prof.L0, m1, m2, omega, q_max, k_c=K_C_TABLE)
+    s_end = sigma_min(K_L, prof.L1, m1, m2, omega, q_max, k_c=K_C_TABLE)
     pkg = analyze(scn).to_dict()["sigma_min"]
+    plateau = (f"the profile's plateau rate {prof.rate:.6g} m/s ({100 * (prof.rate / K_L - 1):.2f}"
+               " % above) gives")
     sat = int(np.asarray(ds.saturated).sum())
     # the ramp of Fig. 6.5 from the same (zero) initial state: only the corners excite
     _, ramp, _ = run("radial-expand", (("initial.dL", 0.0), ("initial.psi", 0.0),
@@ -616,13 +635,20 @@ def smooth_expand(ctx):
     span = 0.5 * DAY
     ratios = {where: peak_after(ds, "dL", t0, span) / peak_after(ramp, "dL", t0, span)
               for where, t0 in (("start", prof.start), ("end", t_end - 32 * prof.sigma[1]))}
+    lam = np.roots(frozen_char_poly(radial, radial.gains(scn.to_dict()["control"]), 0.0))
+    period = 2 * math.pi / (float(np.max(np.abs(lam.imag))) * omega)
     detail = (f"nonlinear runs from zero initial errors; peak |dL| over the half day after "
               f"each transition, smooth / ramp: start {ratios['start']:.3f}, end "
               f"{ratios['end']:.3f} (ramp peaks {peak_after(ramp, 'dL', prof.start, span):.3g}"
-              f", {peak_after(ramp, 'dL', t_end - 32 * prof.sigma[1], span):.3g} m)")
+              f", {peak_after(ramp, 'dL', t_end - 32 * prof.sigma[1], span):.3g} m). Each "
+              f"transition lasts 32 sigma = {32 * prof.sigma[0]:g}, {32 * prof.sigma[1]:g} s, "
+              f"against a closed-loop period of {period:.0f} s: to the closed loop it is "
+              "still a step of the rate, and the psi offset -2k/3 it switches on drives "
+              "dL through the 2 L_ref psi' coupling")
     sec.rows += [
-        row_sigma_min("start", "6.1905", s_start, pkg["start"]),
-        row_sigma_min("end", "10.70", s_end, pkg["end"]),
+        row_sigma_min("start", "6.1905", s_start,
+                      f"{plateau} {pkg['start']:.5g} s (package k_c, used below)"),
+        row_sigma_min("end", "10.70", s_end, f"{plateau} {pkg['end']:.5g} s"),
         row_sigma_ratio(min(prof.sigma[0] / pkg["start"], prof.sigma[1] / pkg["end"])),
         row_saturated(sat, int(np.asarray(ds.saturated).size)),
         row_oscillation(max(ratios.values()), detail),
@@ -643,16 +669,18 @@ def smooth_tracking(ctx):
 # Chapter 9: along-track and orbit-normal
 # ---------------------------------------------------------------------------
 
-def _chapter9_region(ctx, config, g_fn, quoted, label, k_lim, a_hi):
+def _chapter9_region(ctx, config, g_fn, quoted, label, k_lim, a_hi, note=""):
     fig, axes = new_figure(1, 1, width=6, height=4)
     k, alpha = _region_grid(ctx, k_lim, a_hi)
     draw_region(k, alpha, hurwitz_region(config, g_fn, k, alpha), ax=axes[0, 0],
                 title=label)
     a_star, _ = best_alpha(config, g_fn, _alphas(ctx, a_hi))
     lo, hi, _ = k_range(config, g_fn, a_star)
+    q_lo, q_hi, _ = k_range(config, g_fn, float(quoted))
     row = row_alpha(label, quoted, a_star,
-                    f"k range scanned to |k| = {K_WINDOW:g}/rad; there k in "
-                    f"({lo:.4f}, {'unbounded' if hi is None else f'{hi:.4f}'})")
+                    f"k range scanned to |k| = {K_WINDOW:g}/rad; at alpha* k in "
+                    f"{_pair((lo, hi))}, at the quoted alpha = {quoted} k in "
+                    f"{_pair((q_lo, q_hi))} /rad" + note)
     return fig, row
 
 
@@ -684,8 +712,14 @@ def along_track_bounds(ctx):
 @entry("fig-9.3", title="Figs. 9.3-9.4: orbit-normal Hurwitz region and rate bounds",
        chapter=9, order=3)
 def orbit_normal_bounds(ctx):
-    fig, row = _chapter9_region(ctx, orbit_normal, normal_gains, "3.6",
-                                "orbit-normal (K1~ = 2.7, K2~ = 5)", 1.0, 6.0)
+    # Sec. 9.3.2 prints K3~ = alpha sqrt(K1~); the captions' K3~ = 4.6938 is
+    # 3.6 sqrt(K1~ - 1) (Eq. 5.32): the optimum in the printed scaling, for comparison
+    a_printed, _ = best_alpha(orbit_normal, printed_normal_gains, _alphas(ctx, 6.0))
+    fig, row = _chapter9_region(
+        ctx, orbit_normal, normal_gains, "3.6", "orbit-normal (K1~ = 2.7, K2~ = 5)", 1.0,
+        6.0, f". In Sec. 9.3.2's printed scaling K3~ = alpha sqrt(K1~) the widest range is "
+        f"at alpha = {a_printed:.4f}, i.e. K3~ = {printed_normal_gains(a_printed)['K3']:.4f}"
+        f" (the captions use K3~ = {normal_gains(3.6)['K3']:.4f})")
     fig2, axes = new_figure(1, 1, width=6, height=4.2)
     hk, rk = _bounds_panel(axes[0, 0], orbit_normal, normal_gains(3.6),
                            ("orbit-normal-expand", "orbit-normal-contract"), "alpha = 3.6")
