@@ -10,7 +10,6 @@ import numpy as np
 
 from .timeseries import STYLE, _models, _time_axis, plot_variable
 
-_DAY = 86400.0
 
 
 def tracking(ds, *, ax, rate=False, time_unit="orbit"):
