@@ -11,7 +11,6 @@ import numpy as np
 from .timeseries import STYLE, _models, _time_axis, plot_variable
 
 
-
 def tracking(ds, *, ax, rate=False, time_unit="orbit"):
     """``L(t)`` against ``L_ref(t)`` or, with ``rate``, ``L_dot(t)`` against
     ``L_dot_ref(t)`` (Figs. 6.6, 8.5).
