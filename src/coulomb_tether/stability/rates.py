@@ -363,3 +363,165 @@ def fastest_rates(scenario, *, model="linear", full=False, change=None, k_min=No
     return RateLimits(study.scenario.configuration, model, study.change, study.L0,
                       exp_k, con_k, exp_b, con_b, k_min, k_cap, rtol, rk, hk, KULLA,
                       e_ratio, c_ratio, e_bound, c_bound, tuple(t1 + t2))
+
+
+# ---------------------------------------------------------------------------
+# Smooth against ramp rate transitions (chapter 8)
+# ---------------------------------------------------------------------------
+
+def transition_peaks(ds, start, duration):
+    """Peak ``|dL|`` (m) after the start and after the end of a manoeuvre.
+
+    The run is split at the manoeuvre's midpoint: ``[start, start + duration / 2)``
+    holds the response to the start transition, the rest the response to the end
+    transition (the rate is constant in between, so a ramp has no steady offset there).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        One model's run (``time``, s; ``dL``, m).
+    start, duration : float, s
+
+    Returns
+    -------
+    (float, float), m
+    """
+    t = np.asarray(ds["time"], dtype=float)
+    dL = np.abs(np.asarray(ds["dL"], dtype=float))
+    mid = start + 0.5 * duration
+    first = (t >= start) & (t < mid)
+    return float(np.max(dL[first])), float(np.max(dL[t >= mid]))
+
+
+@dataclass(frozen=True)
+class SmoothVsRamp:
+    """Peak ``|dL|`` after each rate transition, ramp against smooth (all in m, s).
+
+    Attributes
+    ----------
+    model : str
+    ramp_peaks : (float, float), m
+        After the start and after the end of the ramp.
+    ramp_saturated : float, s
+        Time the ramp's charge spent at ``q_max`` (sampled every ``sigma / 2``).
+    sigma : (float, float), s
+        The scenario's (the dissertation's) widths.
+    smooth_peaks : (float, float), m
+        Smooth profile at ``sigma``.
+    sigmas : tuple of float, s
+        The scanned widths (the same for both transitions).
+    scan_peaks : tuple of (float, float), m
+        Peaks at each scanned width.
+    scan_saturated : tuple of float, s
+        Time at ``q_max`` at each scanned width.
+    sigma_min : (float, float), s
+        Eq. 8.10 at the start and at the end length.
+    best_sigma : (float or None, float or None), s
+        The width that minimises each transition's peak among the scanned widths whose
+        charge never saturated (None when all saturated).
+    best_peaks : (float or None, float or None), m
+    """
+
+    model: str
+    ramp_peaks: tuple
+    ramp_saturated: float
+    sigma: tuple
+    smooth_peaks: tuple
+    sigmas: tuple
+    scan_peaks: tuple
+    scan_saturated: tuple
+    sigma_min: tuple
+    best_sigma: tuple
+    best_peaks: tuple
+
+    def to_dict(self):
+        """Plain numbers and lists."""
+        return {"model": self.model, "ramp_peaks": list(self.ramp_peaks),
+                "ramp_saturated": self.ramp_saturated, "sigma": list(self.sigma),
+                "smooth_peaks": list(self.smooth_peaks), "sigmas": list(self.sigmas),
+                "scan_peaks": [list(p) for p in self.scan_peaks],
+                "scan_saturated": list(self.scan_saturated),
+                "sigma_min": list(self.sigma_min), "best_sigma": list(self.best_sigma),
+                "best_peaks": list(self.best_peaks)}
+
+
+#: default widths scanned by :func:`smooth_vs_ramp`, s
+SIGMAS = (2.0, 4.0, 6.0, 8.0, 11.0, 15.0, 25.0, 50.0, 100.0, 200.0, 400.0, 800.0, 1600.0)
+
+
+def _saturated_time(ds):
+    t = np.asarray(ds["time"], dtype=float)
+    s = np.asarray(ds["saturated"], dtype=float)
+    # a sample at q_max stands for the interval up to the next sample
+    return float(np.sum(s[:-1] * np.diff(t)))
+
+
+def smooth_vs_ramp(scenario="radial-expand-smooth", *, sigmas=SIGMAS, model="nonlinear"):
+    """Peak ``|dL|`` after each transition: the ramp, the smooth profile, a scan of sigma.
+
+    The scenario must use a smooth profile; its ramp twin has the same ``L0``, ``L1``,
+    ``start`` and ``duration`` (so the same plateau rate up to the transitions). The
+    charge limit ``control.q_max`` of the scenario applies to every run.
+
+    Parameters
+    ----------
+    scenario : Scenario or str
+    sigmas : sequence of float, s
+        Widths to scan, each used for both transitions; ``32 sigma`` must fit in half
+        the manoeuvre.
+    model : {"linear", "nonlinear"}
+
+    Returns
+    -------
+    SmoothVsRamp
+    """
+    from ..profiles import from_scenario, sigma_min
+    from ..scenario import load_scenario
+    from ..simulation import simulate
+
+    scenario = load_scenario(scenario)
+    check_choice("model", model, ("linear", "nonlinear"))
+    prof = from_scenario(scenario)
+    if prof.kind != "smooth":
+        raise ScenarioError("reference.kind", "smooth_vs_ramp needs a smooth profile",
+                            prof.kind)
+    try:
+        sigmas = tuple(float(s) for s in sigmas)
+    except (TypeError, ValueError):
+        raise ScenarioError("sigmas", "expected a sequence of widths in s", sigmas) from None
+    limit = prof.duration / (4.0 * 16.0)
+    for s in sigmas:
+        if not 0.0 < s <= limit:
+            raise ScenarioError("sigmas", f"each width must be in (0, {limit:g}] s so that "
+                                "both transitions fit in the manoeuvre", s)
+    q_max = scenario.control.get("q_max")
+    if q_max is None:
+        raise ScenarioError("control.q_max", "smooth_vs_ramp judges sigma against the "
+                            "charge limit; set one")
+
+    # the charge peaks within about sigma of each transition centre: sample at
+    # sigma / 2 so that no saturated interval falls between samples
+    dt = 0.5 * min(sigmas + tuple(prof.sigma))
+    samples = int(math.ceil(scenario.simulation.duration / dt)) + 1
+
+    def run(changes, remove=()):
+        changes = dict(changes, **{"simulation.samples": samples})
+        ds = simulate(scenario.replace(changes, remove=remove), model=model)
+        return transition_peaks(ds, prof.start, prof.duration), _saturated_time(ds)
+
+    ramp, ramp_sat = run({"reference.kind": "ramp"}, remove=["reference.sigma"])
+    smooth, _ = run({})
+    scan = [run({"reference.sigma": [s, s]}) for s in sigmas]
+    peaks = tuple(p for p, _ in scan)
+    sat = tuple(s for _, s in scan)
+    best_sigma, best_peaks = [], []
+    for side in (0, 1):
+        ok = [(peaks[i][side], sigmas[i]) for i in range(len(sigmas)) if sat[i] == 0.0]
+        p, s = min(ok) if ok else (None, None)
+        best_sigma.append(s)
+        best_peaks.append(p)
+    m1, m2 = scenario.craft.mass
+    omega = scenario.orbit.omega
+    smin = tuple(sigma_min(prof.rate, L, m1, m2, omega, q_max) for L in (prof.L0, prof.L1))
+    return SmoothVsRamp(model, ramp, ramp_sat, tuple(prof.sigma), smooth, sigmas, peaks,
+                        sat, smin, tuple(best_sigma), tuple(best_peaks))
