@@ -7,6 +7,7 @@ MODULES = [
     "chapter5",
     "freespace",
     "electrostatics",
+    "reconfiguration_studies",
 ]
 
 
