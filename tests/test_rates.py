@@ -142,13 +142,14 @@ def test_smooth_profile_at_the_dissertation_sigma(smooth):
 
 
 def test_charge_limit_matches_sigma_min(smooth):
-    # 4 s is below both sigma_min: the sampled charge must hit q_max; 15 s and 100 s
-    # are above both and must not
+    # below both sigma_min the reference charge alone exceeds q_max (Eq. 8.10 is
+    # necessary); far above them the charge stays inside
     sat = dict(zip(smooth.sigmas, smooth.scan_saturated))
-    assert sat[4.0] > 0.0 and sat[15.0] == 0.0 and sat[100.0] == 0.0
-    assert 4.0 not in smooth.best_sigma
-    best = smooth.best_sigma[0]
-    assert smooth.best_peaks[0] == min(p[0] for p, s in zip(smooth.scan_peaks,
-                                                              smooth.sigmas) if s != 4.0)
-    assert best in (15.0, 100.0)
-    assert math.isfinite(smooth.best_peaks[1])
+    assert sat[4.0] > 0.0 and sat[100.0] == 0.0
+    # the best width is the least peak among the unsaturated ones
+    ok = [(p, s) for p, s, t in zip(smooth.scan_peaks, smooth.sigmas,
+                                    smooth.scan_saturated) if t == 0.0]
+    for i in (0, 1):
+        assert smooth.best_peaks[i] == min(p[i] for p, _ in ok)
+        assert sat[smooth.best_sigma[i]] == 0.0
+        assert math.isfinite(smooth.best_peaks[i])

@@ -408,6 +408,8 @@ class SmoothVsRamp:
         The scenario's (the dissertation's) widths.
     smooth_peaks : (float, float), m
         Smooth profile at ``sigma``.
+    smooth_saturated : float, s
+        Time its charge spent at ``q_max``.
     sigmas : tuple of float, s
         The scanned widths (the same for both transitions).
     scan_peaks : tuple of (float, float), m
@@ -427,6 +429,7 @@ class SmoothVsRamp:
     ramp_saturated: float
     sigma: tuple
     smooth_peaks: tuple
+    smooth_saturated: float
     sigmas: tuple
     scan_peaks: tuple
     scan_saturated: tuple
@@ -438,7 +441,8 @@ class SmoothVsRamp:
         """Plain numbers and lists."""
         return {"model": self.model, "ramp_peaks": list(self.ramp_peaks),
                 "ramp_saturated": self.ramp_saturated, "sigma": list(self.sigma),
-                "smooth_peaks": list(self.smooth_peaks), "sigmas": list(self.sigmas),
+                "smooth_peaks": list(self.smooth_peaks),
+                "smooth_saturated": self.smooth_saturated, "sigmas": list(self.sigmas),
                 "scan_peaks": [list(p) for p in self.scan_peaks],
                 "scan_saturated": list(self.scan_saturated),
                 "sigma_min": list(self.sigma_min), "best_sigma": list(self.best_sigma),
@@ -510,7 +514,7 @@ def smooth_vs_ramp(scenario="radial-expand-smooth", *, sigmas=SIGMAS, model="non
         return transition_peaks(ds, prof.start, prof.duration), _saturated_time(ds)
 
     ramp, ramp_sat = run({"reference.kind": "ramp"}, remove=["reference.sigma"])
-    smooth, _ = run({})
+    smooth, smooth_sat = run({})
     scan = [run({"reference.sigma": [s, s]}) for s in sigmas]
     peaks = tuple(p for p, _ in scan)
     sat = tuple(s for _, s in scan)
@@ -523,5 +527,6 @@ def smooth_vs_ramp(scenario="radial-expand-smooth", *, sigmas=SIGMAS, model="non
     m1, m2 = scenario.craft.mass
     omega = scenario.orbit.omega
     smin = tuple(sigma_min(prof.rate, L, m1, m2, omega, q_max) for L in (prof.L0, prof.L1))
-    return SmoothVsRamp(model, ramp, ramp_sat, tuple(prof.sigma), smooth, sigmas, peaks,
+    return SmoothVsRamp(model, ramp, ramp_sat, tuple(prof.sigma), smooth, smooth_sat,
+                        sigmas, peaks,
                         sat, smin, tuple(best_sigma), tuple(best_peaks))

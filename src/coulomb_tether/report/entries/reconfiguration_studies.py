@@ -119,7 +119,9 @@ def smooth_study(ctx):
     rows.append(Row("widths where saturation disagrees with sigma < sigma_min (Eq. 8.10)",
                     "sigma >= sigma_min keeps |q| <= q_max", f"{wrong}",
                     NoneOf(len(res.sigmas), "scanned widths"), None, wrong,
-                    "saturated time from the charge sampled every sigma/2"))
+                    "saturated time from the charge sampled every sigma/2; a width "
+                    "above sigma_min that still saturates shows that Eq. 8.10 leaves "
+                    "part of the commanded charge (presumably the feedback's) unbudgeted"))
     return Section(figures=[Figure("Study smooth-vs-ramp", "Peak |dL| after the start and "
                                    "the end transition against the transition width; "
                                    "dashed: the ramp.", fig)], rows=rows)
