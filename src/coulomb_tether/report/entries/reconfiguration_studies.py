@@ -38,8 +38,8 @@ def _rate_rows(lim):
              lim.rosenbrock_k and lim.rosenbrock_k[0])):
         if k is not None:
             krange = lim.k_range(k)
-            text = (f"peak k = {k:.3g} /rad (fails at |k| = {bracket[1]:.3g}); the ramp visits "
-                    f"k in [{krange[0]:.3g}, {krange[1]:.3g}]")
+            text = (f"peak k = {k:.3g} /rad (fails at |k| = {bracket[1]:.3g}); the ramp "
+                    f"visits k in [{krange[0]:.3g}, {krange[1]:.3g}]")
         elif bracket[0] is not None:
             text = f"every rate up to |k| = {lim.k_cap:g} /rad held"
         else:
