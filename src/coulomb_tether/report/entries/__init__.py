@@ -8,6 +8,7 @@ MODULES = [
     "freespace",
     "electrostatics",
     "reconfiguration",
+    "reconfiguration_studies",
 ]
 
 
