@@ -7,6 +7,8 @@ MODULES = [
     "chapter5",
     "freespace",
     "electrostatics",
+    "reconfiguration",
+    "reconfiguration_studies",
 ]
 
 
