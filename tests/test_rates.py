@@ -13,7 +13,7 @@ import pytest
 from coulomb_tether.errors import ScenarioError
 from coulomb_tether.scenario import load_scenario
 from coulomb_tether.simulation import simulate
-from coulomb_tether.stability.rates import (GROWTH, RateStudy, fastest_rates,
+from coulomb_tether.studies import (GROWTH, RateStudy, fastest_rates,
                                             smooth_vs_ramp, transition_peaks)
 from coulomb_tether.stability.reconfiguration import KULLA, rosenbrock_interval
 

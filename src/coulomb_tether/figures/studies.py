@@ -17,7 +17,7 @@ def rate_limits(limits, *, ax, l_ref=(0.0, 50.0), title=None):
 
     Parameters
     ----------
-    limits : sequence of coulomb_tether.stability.rates.RateLimits
+    limits : sequence of coulomb_tether.studies.RateLimits
         The same gains, one per model.
     l_ref : (float, float), m
     """
@@ -54,7 +54,7 @@ def transition_peaks(result, *, ax, title=None):
 
     Parameters
     ----------
-    result : coulomb_tether.stability.rates.SmoothVsRamp
+    result : coulomb_tether.studies.SmoothVsRamp
     """
     s = np.asarray(result.sigmas)
     peaks = np.asarray(result.scan_peaks)

@@ -4,7 +4,7 @@ certificates are, and what the smooth rate transitions of chapter 8 buy."""
 from ...figures import new_figure
 from ...figures.studies import rate_limits as draw_rate_limits
 from ...figures.studies import transition_peaks as draw_transition_peaks
-from ...stability.rates import fastest_rates, smooth_vs_ramp
+from ...studies import fastest_rates, smooth_vs_ramp
 from ..registry import Figure, NoneOf, Row, Section, Within, entry
 
 #: (key, scenario, chapter, what)

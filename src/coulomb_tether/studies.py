@@ -48,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PhysicalEvent, ScenarioError, check_choice
+from .errors import PhysicalEvent, ScenarioError, check_choice
 
 #: perturbation response allowed over the run, in multiples of the perturbation
 GROWTH = 10.0
@@ -120,8 +120,8 @@ class RateStudy:
 
     def __init__(self, scenario, *, model="linear", change=None, eps=0.01,
                  settle_orbits=4.0, samples_per_rad=60.0):
-        from ..configurations import get_configuration
-        from ..scenario import load_scenario
+        from .configurations import get_configuration
+        from .scenario import load_scenario
 
         scenario = load_scenario(scenario)
         if scenario.configuration == "freespace":
@@ -170,7 +170,7 @@ class RateStudy:
 
     def trial(self, k):
         """The :class:`Trial` at signed peak rate ``k``."""
-        from ..simulation import simulate
+        from .simulation import simulate
 
         if k in self._cache:
             return self._cache[k]
@@ -343,7 +343,7 @@ def fastest_rates(scenario, *, model="linear", full=False, change=None, k_min=No
     -------
     RateLimits
     """
-    from .reconfiguration import KULLA, hurwitz_interval, rosenbrock_interval
+    from .stability.reconfiguration import KULLA, hurwitz_interval, rosenbrock_interval
 
     study = RateStudy(scenario, model=model, change=change, eps=eps)
     k_min = 0.05 if k_min is None else float(k_min)
@@ -479,9 +479,9 @@ def smooth_vs_ramp(scenario="radial-expand-smooth", *, sigmas=SIGMAS, model="non
     -------
     SmoothVsRamp
     """
-    from ..profiles import from_scenario, sigma_min
-    from ..scenario import load_scenario
-    from ..simulation import simulate
+    from .profiles import from_scenario, sigma_min
+    from .scenario import load_scenario
+    from .simulation import simulate
 
     scenario = load_scenario(scenario)
     check_choice("model", model, ("linear", "nonlinear"))
