@@ -80,3 +80,18 @@ def test_linear_A_is_jacobian_of_nonlinear(table41, masses, cw_limit):
     # third order L^3/R^2 = 8.8e-12 m/tau^2); round-off measured 1.5e-14
     np.testing.assert_allclose(spherical_rhs(problem, np.zeros(6)),
                                reference_residual(problem), rtol=0, atol=1e-13)
+
+
+def test_reported_q_ref_is_the_compensated_controller_charge():
+    """With Debye screening the controller's Q_ref is Eq. 4.7 divided by the factor at
+    L0 (the dissertation's Eq. 4.2 form); uncompensated, it is Eq. 4.7 itself."""
+    import math
+
+    from coulomb_tether import analyze, load_scenario
+
+    scn = load_scenario("radial-regulation").replace({"plasma.debye_length": 600.0})
+    d = analyze(scn).to_dict()
+    f = math.exp(-25.0 / 600.0)
+    assert d["Q_ref"] == pytest.approx(d["Q_ref_linearized"] / f, rel=1e-14)
+    off = analyze(scn.replace({"plasma.compensate": False})).to_dict()
+    assert off["Q_ref"] == pytest.approx(off["Q_ref_linearized"], rel=1e-15)

@@ -149,7 +149,11 @@ MUTANTS = [
            "y0[6:9], y0[9:12] = -m1 / M * r, -m1 / M * rdot",
            "y0[6:9], y0[9:12] = -m2 / M * r, -m1 / M * rdot", CHANNELS),
     Mutant("setup-debye-compensation", PKG + "dynamics/problem.py",
-           "    return q / screening_factor(scenario)", "    return q",
+           "    return q / screening_factor(scenario) if", "    return q if",
+           ("tests/test_configurations_radial.py",)),
+    Mutant("control-debye-compensation", PKG + "control.py",
+           "        Q /= screening_factor(lr * p[P.INV_DEBYE], p[P.YUKAWA] != 0.0)",
+           "        Q *= screening_factor(lr * p[P.INV_DEBYE], p[P.YUKAWA] != 0.0)",
            ("tests/test_simulation_radial.py", "tests/test_channels.py")),
     # --- SRP ---------------------------------------------------------------------
     Mutant("srp-magnitude", PKG + "perturbations.py",
