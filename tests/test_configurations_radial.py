@@ -92,6 +92,7 @@ def test_reported_q_ref_is_the_compensated_controller_charge():
     scn = load_scenario("radial-regulation").replace({"plasma.debye_length": 600.0})
     d = analyze(scn).to_dict()
     f = math.exp(-25.0 / 600.0)
-    assert d["Q_ref"] == pytest.approx(d["Q_ref_linearized"] / f, rel=1e-14)
+    # abs=0: pytest.approx's default absolute tolerance (1e-12) exceeds these C^2
+    assert d["Q_ref"] == pytest.approx(d["Q_ref_linearized"] / f, rel=1e-14, abs=0)
     off = analyze(scn.replace({"plasma.compensate": False})).to_dict()
-    assert off["Q_ref"] == pytest.approx(off["Q_ref_linearized"], rel=1e-15)
+    assert off["Q_ref"] == pytest.approx(off["Q_ref_linearized"], rel=1e-15, abs=0)
