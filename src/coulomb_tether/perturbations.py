@@ -167,32 +167,6 @@ def augmented_linear_system(A, E, da):
     return F
 
 
-def constant_offsets(A, E, da, states):
-    """Steady-state offsets under the constant (orbit-normal) part of a disturbance.
-
-    The in-plane components rotate in the Hill frame at the orbit rate and only drive
-    oscillations; the orbit-normal component ``da_Z`` is constant and shifts the
-    equilibrium to ``x = -A^-1 E (0, 0, da_Z)`` (Eq. 5.37-5.38, derived from the model).
-
-    Parameters
-    ----------
-    A : numpy.ndarray (n, n)
-        Closed-loop state matrix.
-    E : numpy.ndarray (n, 3)
-    da : array (3,), m per tau^2
-    states : tuple of str
-        State names; rates (names ending in ``'``) are left out of the result.
-
-    Returns
-    -------
-    dict
-        State name -> offset (m or rad).
-    """
-    d = E @ np.array([0.0, 0.0, float(da[2])])
-    x = -np.linalg.solve(A, d)
-    return {s: float(v) + 0.0 for s, v in zip(states, x) if not s.endswith("'")}
-
-
 def forced_response(A, E, da):
     """Steady linear response to the SRP disturbance: constant part and orbit-rate phasor.
 
