@@ -5,7 +5,8 @@ their disturbance Eq. 6.13, 9.19) has entries that are sums of monomials
 ``L_ref^i L'_ref^j L''_ref^k`` with constant coefficients. :func:`ltv_params` finds
 those monomials once, symbolically, from the configuration's own ``linear_entries``
 and ``disturbance_entries`` (one model of each configuration), and packs their
-coefficient matrices after the engine's parameter vector; :func:`rhs_ltv` rebuilds
+coefficient matrices after the engine's parameter vector (at a constant reference the
+matrices are numbers: one block, no symbols); :func:`rhs_ltv` rebuilds
 the matrices at each tau from the profile. The charge input comes from the
 controller's own law (:func:`coulomb_tether.control.commanded_charge`: compensation,
 charge limit), the thrusts from ``u = K x``. With the feedforward reference charge
@@ -55,6 +56,12 @@ def _monomials(expr, syms):
 def ltv_params(problem, da=None):
     """The parameter vector of :func:`rhs_ltv` for ``problem``.
 
+    A constant reference has one block, the matrices at ``L_ref = L0`` (numbers,
+    :func:`_blocks_at_constant_reference`); a moving one the monomial blocks found
+    symbolically (:func:`_blocks_along_profile`). Both give the same model at a
+    constant reference (tests/test_ltv_constant.py), so sympy is imported only when a
+    profile moves.
+
     Parameters
     ----------
     problem : coulomb_tether.dynamics.problem.Problem
@@ -66,6 +73,42 @@ def ltv_params(problem, da=None):
     -------
     numpy.ndarray
     """
+    if problem.p[P.REF_KIND] == 0.0:
+        blocks, m = _blocks_at_constant_reference(problem)
+    else:
+        blocks, m = _blocks_along_profile(problem)
+    return _pack(problem, blocks, m, da)
+
+
+def _empty_block(m):
+    return {"A0": np.zeros((N, N)), "B": np.zeros((N, m)), "K": np.zeros((m, N)),
+            "d": np.zeros(N), "E": np.zeros((N, 3))}
+
+
+def _blocks_at_constant_reference(problem):
+    """``({(0, 0, 0): block}, m)``: the model's matrices at the constant ``L_ref``.
+
+    With ``L'_ref = L''_ref = 0`` every monomial is a number, and the feedforward
+    terms (proportional to ``L''_ref``) vanish; the configuration's entries take
+    floats as well as symbols.
+    """
+    from ..perturbations import disturbance_input
+
+    config = problem.config
+    l = float(reference_state(0.0, problem.p)[0]) * problem.l0       # m
+    A0, B, K = (np.array(e, dtype=float) for e in
+                config.linear_entries(l, problem.gains, rate=0.0))
+    m = B.shape[1]
+    blk = _empty_block(m)
+    blk["A0"][:], blk["B"][:], blk["K"][:] = A0, B, K
+    blk["d"][:] = np.array(config.disturbance_entries(l, 0.0, 0.0), dtype=float)
+    blk["E"][:] = disturbance_input(config, l)
+    return {(0, 0, 0): blk}, m
+
+
+def _blocks_along_profile(problem):
+    """``({(i, j, k): block}, m)``: the coefficient matrices of each monomial
+    ``L_ref^i L'_ref^j L''_ref^k`` of the model, found with sympy."""
     import sympy as sp
 
     from ..perturbations import disturbance_input
@@ -87,29 +130,29 @@ def ltv_params(problem, da=None):
     m = B.shape[1]
     blocks = {}
 
-    def add(name, shape, index, expr):
+    def add(name, index, expr):
         for key, c in _monomials(expr, (l, r, a)).items():
-            blk = blocks.setdefault(key, {"A0": np.zeros((N, N)), "B": np.zeros((N, m)),
-                                          "K": np.zeros((m, N)), "d": np.zeros(N),
-                                          "E": np.zeros((N, 3))})
-            blk[name][index] += c
+            blocks.setdefault(key, _empty_block(m))[name][index] += c
 
     for i in range(N):
         for j in range(N):
-            add("A0", None, (i, j), A0[i, j])
+            add("A0", (i, j), A0[i, j])
         for j in range(m):
-            add("B", None, (i, j), B[i, j])
-            add("K", None, (j, i), K[j, i])
-        add("d", None, i, d[i])
+            add("B", (i, j), B[i, j])
+            add("K", (j, i), K[j, i])
+        add("d", i, d[i])
     for key, E in (((0, 0, 0), E0), ((-1, 0, 0), E1)):
-        blk = blocks.setdefault(key, {"A0": np.zeros((N, N)), "B": np.zeros((N, m)),
-                                      "K": np.zeros((m, N)), "d": np.zeros(N),
-                                      "E": np.zeros((N, 3))})
-        blk["E"] += E
+        blocks.setdefault(key, _empty_block(m))["E"] += E
+    return blocks, m
+
+
+def _pack(problem, blocks, m, da):
+    """``p`` of :func:`rhs_ltv`: the engine's parameters, the header, the blocks."""
+    config = problem.config
     keys = sorted(blocks)
     header = np.zeros(HEADER)
     header[H_M], header[H_NB], header[H_L0] = m, len(keys), problem.l0
-    header[H_IDL], header[H_IDR] = idl, idr
+    header[H_IDL], header[H_IDR] = config.states.index("dL"), config.states.index("dL'")
     header[H_DA:H_DA + 3] = np.zeros(3) if da is None else np.asarray(da, dtype=float)
     parts = [problem.p, header, np.array(keys, dtype=float).ravel()]
     for name in ("A0", "B", "K", "d", "E"):
