@@ -102,6 +102,35 @@ def build_parser():
     return parser
 
 
+class LazyChoices:
+    """The ``choices`` of an option, read from ``module.attr`` when argparse first needs them.
+
+    Building the parser registers every subcommand; importing the numerical module
+    that owns a vocabulary (:data:`coulomb_tether.screening.SCREENINGS`) would load
+    numba for ``ctether --help`` and every other command. argparse iterates the
+    choices for help and usage errors, and tests membership when parsing the option;
+    it also iterates them while adding an option without a ``metavar``, so an option
+    with lazy choices names its values in its help with ``%(choices)s``.
+    """
+
+    def __init__(self, module, attr):
+        self._where = (module, attr)
+
+    def _names(self):
+        module, attr = self._where
+        return getattr(importlib.import_module(module, __name__), attr)
+
+    def __contains__(self, value):
+        return value in self._names()
+
+    def __iter__(self):
+        return iter(self._names())
+
+
+#: the screening laws (``--screening`` of bangbang and sphere)
+SCREENING_CHOICES = LazyChoices("..screening", "SCREENINGS")
+
+
 def plan_outputs(outputs, inputs=None):
     """Check every output of a command before it does any work (see
     :class:`coulomb_tether.io.OutputPlan`); returns the plan to write them with."""

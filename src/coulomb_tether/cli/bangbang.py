@@ -8,8 +8,8 @@ import math
 import re
 
 from ..errors import ScenarioError
-from ..screening import SCREENINGS
-from . import NoSolution, check_finite, plan_outputs, positive, print_json
+from . import (SCREENING_CHOICES, NoSolution, check_finite, plan_outputs, positive,
+               print_json)
 
 _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0, "d": 86400.0}
 _TIME_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)"
@@ -87,8 +87,8 @@ def _add_craft_options(p):
     p.add_argument("--r2", type=float, help="radius of craft 2 in m (default 0.5)")
     p.add_argument("--method", choices=("semi-analytic", "shooting"), default="semi-analytic",
                    help="energy quadrature (default) or the dissertation's shooting method")
-    p.add_argument("--screening", choices=SCREENINGS, default="dissertation",
-                   help="'dissertation': exp(-d/lambda_d)/d^2 as Eq. 3.6 (default); 'yukawa': "
+    p.add_argument("--screening", choices=SCREENING_CHOICES, default="dissertation",
+                   metavar="LAW", help="one of %(choices)s. 'dissertation': exp(-d/lambda_d)/d^2 as Eq. 3.6 (default); 'yukawa': "
                    "(1 + d/lambda_d) exp(-d/lambda_d)/d^2 (same names as the scenario's "
                    "plasma.screening and 'ctether sphere')")
 

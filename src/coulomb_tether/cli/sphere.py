@@ -7,7 +7,8 @@ call the API, print or write.
 import math
 
 from ..errors import ScenarioError
-from . import NonFiniteResult, check_finite, in_range, plan_outputs, positive, print_json
+from . import (SCREENING_CHOICES, NonFiniteResult, check_finite, in_range, plan_outputs,
+               positive, print_json)
 
 #: Accepted mesh sizes on the command line, deg (below 0.5 deg a map gets slow). A mesh
 #: must divide 180 deg into whole rings: 180 / mesh_deg rings of latitude.
@@ -42,9 +43,9 @@ def register(subparsers):
     p.add_argument("--mesh", type=float, default=10.0,
                    help="mesh size d psi = d theta (deg), 0.5 to 90, dividing 180 into whole "
                    "rings (180/mesh an integer); default 10")
-    p.add_argument("--screening", choices=("dissertation", "yukawa"),
-                   default="dissertation",
-                   help="Debye factor exp(-s/l) as Eq. 2.8 (default) or the Yukawa "
+    p.add_argument("--screening", choices=SCREENING_CHOICES,
+                   default="dissertation", metavar="LAW",
+                   help="one of %(choices)s: Debye factor exp(-s/l) as Eq. 2.8 (default) or the Yukawa "
                    "gradient (1 + s/l) exp(-s/l)")
     p.add_argument("--json", action="store_true", help="print one JSON object (forces in "
                    "N, error in %%, the mesh actually used in deg and its element count)")
@@ -60,8 +61,9 @@ def register(subparsers):
     p.add_argument("--panel", choices=("a", "b"), default="a", help="Fig. 2.6 panel")
     p.add_argument("--mesh", type=float, default=10.0, help="mesh size (deg) as for `ctether sphere`; default 10")
     p.add_argument("--n", type=int, default=41, help="grid points per axis, default 41")
-    p.add_argument("--screening", choices=("dissertation", "yukawa"),
-                   default="dissertation", help="Debye factor (see `ctether sphere`)")
+    p.add_argument("--screening", choices=SCREENING_CHOICES,
+                   default="dissertation", metavar="LAW",
+                   help="one of %(choices)s: Debye factor (see `ctether sphere`)")
     p.add_argument("--out", required=True, help="output NetCDF file (.nc)")
     p.add_argument("--plot", help="also write the contour figure (e.g. .png)")
     p.set_defaults(func=_sphere_map)
