@@ -17,6 +17,11 @@ NUM = r"([-+0-9.e]+)"
 #: per benchmark: (regular expression on its output, bound for each number it captures)
 #: with the values measured at the small size
 CHECKS = {
+    "bench_coldstart": [
+        # the cached run compiles nothing and writes the first run's dataset bit for bit
+        (rf"max \|second - first\| over the dataset {NUM}", 0),
+        (rf"compilations in the cached run: {NUM}", 0),
+    ],
     "bench_electrostatics": [
         # ring kernel vs the NumPy double sum (measured 2.7e-13)
         (rf"max rel\. diff\s*:\s*{NUM}", 1e-12),

@@ -276,10 +276,12 @@ class _Transaction:
 
     def write_dataset(self, key, ds, scenario_toml=None):
         """Write ``ds`` as NetCDF to output ``key``, stamping :func:`provenance`."""
-        ds = ds.copy()
-        ds.attrs.update(provenance(scenario_toml or ds.attrs.get("scenario")))
+        attrs = {**ds.attrs, **provenance(scenario_toml or ds.attrs.get("scenario"))}
         with self._writing(key) as tmp:
-            ds.to_netcdf(tmp)
+            if not _write_plain_netcdf(ds, attrs, tmp):
+                ds = ds.copy()
+                ds.attrs = attrs
+                ds.to_netcdf(tmp)
 
     def write_figure(self, key, fig, **kwargs):
         """Save the matplotlib figure ``fig`` to output ``key`` (format from its suffix)."""
@@ -315,6 +317,63 @@ class _Transaction:
         for d in reversed(self._created):
             with contextlib.suppress(OSError):
                 d.rmdir()
+
+
+def _plain_attr(value):
+    import numpy as np
+
+    return isinstance(value, (str, float, int, np.floating, np.integer)) and \
+        not isinstance(value, (bool, np.bool_))
+
+
+def _write_plain_netcdf(ds, attrs, path):
+    """Write ``ds`` with netCDF4 as ``Dataset.to_netcdf`` writes it; False if not plain.
+
+    ``to_netcdf`` imports dask and distributed when they are installed (a third of a
+    cached ``ctether simulate``) to ask for a scheduler this package never uses. The
+    package's datasets are plain: float, integer and text variables on their
+    dimensions, every coordinate an index, no encodings, number or text attributes.
+    Those are written here exactly as xarray's netCDF4 backend writes them (same
+    dimensions, variables and attributes in the same order; floats with a NaN
+    ``_FillValue``, text as variable-length strings; tests/test_netcdf_writer.py
+    compares the two files). Anything else returns False before touching ``path``,
+    and goes to ``to_netcdf``.
+    """
+    variables = dict(ds.variables)
+    if set(ds.coords) != set(ds.dims) or any(v.encoding for v in variables.values()):
+        return False
+    if not all(_plain_attr(a) for a in attrs.values()):
+        return False
+    kinds = {}
+    for name, var in variables.items():
+        kind = var.dtype.kind
+        if kind == "f" or (kind in "iu" and var.dtype.itemsize in (1, 2, 4, 8)):
+            kinds[name] = var.dtype
+        elif kind == "U":
+            kinds[name] = str
+        else:                                   # bool, object, dates, complex: xarray
+            return False
+        if "_FillValue" in var.attrs or not all(_plain_attr(a) for a in var.attrs.values()):
+            return False
+    import netCDF4
+    import numpy as np
+
+    dims = {}
+    for var in variables.values():
+        for dim, size in zip(var.dims, var.shape):
+            dims.setdefault(dim, size)
+    with netCDF4.Dataset(path, mode="w", format="NETCDF4") as nc:
+        for dim, size in dims.items():
+            nc.createDimension(dim, size)
+        for name, var in variables.items():
+            dtype = kinds[name]
+            fill = np.nan if dtype is not str and dtype.kind == "f" else None
+            out = nc.createVariable(name, dtype, var.dims, fill_value=fill)
+            out.setncatts(dict(var.attrs))
+            values = var.values
+            out[...] = values.astype(object) if dtype is str else values
+        nc.setncatts(attrs)
+    return True
 
 
 def provenance(scenario_toml=None, **extra):

@@ -186,25 +186,31 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
 
 
 def _dataset(scenario, problem, data):
+    # Variables from arrays on the fast path: xarray's general conversion imports
+    # dask.array when it is installed (a fifth of a cached `ctether simulate`) to
+    # ask whether each array is one of its own.
+    def var(dims, values, name):
+        unit, long_name = _ATTRS[name]
+        return xr.Variable(dims, np.asarray(values), {"units": unit, "long_name": long_name},
+                           fastpath=True)
+
     time = problem.time
     names = list(next(iter(data.values())))
     both = len(data) > 1
     variables = {}
-    for var in names:
-        unit, long_name = _ATTRS[var]
+    for name in names:
         if both:
-            values = np.stack([data[m][var] for m in data])
-            variables[var] = (("model", "time"), values, {"units": unit, "long_name": long_name})
+            variables[name] = var(("model", "time"), np.stack([data[m][name] for m in data]),
+                                  name)
         else:
-            variables[var] = (("time",), next(iter(data.values()))[var],
-                              {"units": unit, "long_name": long_name})
+            variables[name] = var(("time",), next(iter(data.values()))[name], name)
     L_ref, L_ref_rate, _ = problem.profile.evaluate(time)
-    for var, values in (("L_ref", L_ref), ("L_ref_rate", L_ref_rate)):
-        unit, long_name = _ATTRS[var]
-        variables[var] = (("time",), values, {"units": unit, "long_name": long_name})
-    coords = {"time": ("time", time, {"units": "s", "long_name": "time"})}
+    for name, values in (("L_ref", L_ref), ("L_ref_rate", L_ref_rate)):
+        variables[name] = var(("time",), values, name)
+    coords = {"time": xr.Variable(("time",), np.asarray(time, dtype=float),
+                                  {"units": "s", "long_name": "time"}, fastpath=True)}
     if both:
-        coords["model"] = ("model", list(data))
+        coords["model"] = xr.Variable(("model",), np.array(list(data)), fastpath=True)
     attrs = {"scenario": scenario.to_toml(), "coulomb_tether_version": __version__,
              "configuration": scenario.configuration, "Q_ref": problem.q_ref,
              "Q_ref_units": "C^2", "dynamics": problem.dynamics,

@@ -234,7 +234,6 @@ def _one_line(exc):
 def _run(args):
     """Run a command; return ``(exit code, error line or None)``."""
     from ..io import plain_reason
-    from ..report.build import ReportError
 
     try:
         return (args.func(args) or EXIT_OK), None
@@ -242,8 +241,6 @@ def _run(args):
         return EXIT_PHYSICAL, _one_line(exc)
     except NoSolution as exc:
         return EXIT_NO_SOLUTION, _one_line(exc)
-    except ReportError as exc:
-        return EXIT_REPORT, _one_line(exc)
     except OSError as exc:  # reading an input: name the file, say why in words
         where = f"'{exc.filename}': " if exc.filename else ""
         return EXIT_INPUT, f"{where}{plain_reason(exc)}"
@@ -252,6 +249,12 @@ def _run(args):
     except KeyboardInterrupt:
         return 130, "interrupted"
     except Exception as exc:  # never a traceback; say that it is ours
+        # a ReportError (a RuntimeError) exists only once its module was imported, by
+        # the report command: importing it here would load the report's registry
+        # (NumPy and every entry) for every command
+        report = sys.modules.get("coulomb_tether.report.build")
+        if report is not None and isinstance(exc, report.ReportError):
+            return EXIT_REPORT, _one_line(exc)
         return EXIT_INTERNAL, (f"internal error ({type(exc).__name__}: {_one_line(exc)}); "
                                "please report it with the command line")
 

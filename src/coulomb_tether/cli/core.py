@@ -143,7 +143,7 @@ def cmd_simulate(args):
     elapsed = time.perf_counter() - t0
     angles = [v for v in ("psi", "theta", "phi") if v in ds]
     models = list(ds["model"].values) if "model" in ds.dims else [args.model]
-    duration = float(ds["time"][-1])
+    duration = float(ds["time"].values[-1])
     ref = scenario.reference
     length = (f"L_ref = {ref.L0:g} m" if ref.kind == "constant" else
               f"L_ref = {ref.L0:g} -> {ref.L1:g} m ({ref.kind}, {ref.duration / 86400:g} "
@@ -151,19 +151,24 @@ def cmd_simulate(args):
     lines = [f"{scenario.name}: {scenario.configuration} tether, {length}, "
              f"{duration / 86400:g} days, {ds.sizes['time']} samples ({elapsed:.2f} s)",
              f"  Q_ref = {ds.attrs['Q_ref']:.6g} C^2 at L0"]
-    tail = ds.time >= 0.9 * duration
-    for m in models:
-        sel = ds.sel(model=m) if "model" in ds.dims else ds
-        parts = [f"dL = {float(sel.dL[-1]):+.4g} m"]
-        parts += [f"{a} = {float(sel[a][-1]):+.4g} rad" for a in angles]
-        parts.append(f"q1 = {float(sel.q1[-1]) * 1e6:.5g} uC")
-        resid = float(np.abs(sel.dL.where(tail, drop=True)).max())
+    # NumPy on the arrays: xarray's selections would import dask.array when installed
+    times = ds["time"].values
+    tail = times >= 0.9 * duration
+    for i, m in enumerate(models):
+        def col(name):
+            values = ds[name].values
+            return values[i] if ds[name].dims[0] == "model" else values
+
+        parts = [f"dL = {col('dL')[-1]:+.4g} m"]
+        parts += [f"{a} = {col(a)[-1]:+.4g} rad" for a in angles]
+        parts.append(f"q1 = {col('q1')[-1] * 1e6:.5g} uC")
+        resid = float(np.abs(col("dL")[tail]).max())
         lines.append(f"  {m:>9} final: " + ", ".join(parts)
                      + f"; max|dL| over last 10 %: {resid:.3g} m")
-        if "saturated" in sel and float(sel.saturated.max()) > 0:
+        if "saturated" in ds and col("saturated").max() > 0:
             # sample-weighted: the fraction of samples clipped, times the duration
-            frac = float(sel.saturated.mean())
-            first = float(sel.time[int(np.argmax(sel.saturated.values))])
+            frac = float(col("saturated").mean())
+            first = float(times[int(np.argmax(col("saturated")))])
             lines.append(f"  {m:>9} charge limit control.q_max active on {frac:.1%} of "
                          f"the samples (about {frac * duration / 3600:.3g} h), first at "
                          f"t = {first:.6g} s")
