@@ -64,3 +64,18 @@ ltv_params(build(load_scenario("radial-expand")))
 """
     assert "sympy" in loaded(code)
     assert "matplotlib" in loaded("import coulomb_tether.figures.timeseries")
+
+
+def test_a_failed_report_entry_still_exits_5(run_cli, tmp_path, monkeypatch):
+    # the CLI recognises ReportError without importing the report for every command
+    from coulomb_tether.report import build
+    from coulomb_tether.report.registry import Entry
+
+    def boom(ctx):
+        raise RuntimeError("kaboom")
+
+    monkeypatch.setattr(build, "entries", lambda: [Entry("bad", "broken", 1, 1, boom)])
+    code, out, err = run_cli("reproduce", "--out", str(tmp_path))
+    assert code == 5, err
+    assert err.strip().splitlines()[-1].startswith("ctether: error: report entries failed")
+    assert (tmp_path / "index.html").exists()
