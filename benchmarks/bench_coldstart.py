@@ -13,12 +13,15 @@ types it. Without ``--small`` the numba cache is a new, empty temporary folder
 
 Checked against an independent reference: the cached run writes the same dataset as
 the compiling one, bit for bit (cached machine code is the code just compiled).
-``--small`` (the CI size) uses the user's cache as it is and times (b) only.
+``--small`` (the CI size) uses the user's cache as it is (the first run compiles only
+if it is stale) and runs (b) once. Wall times are what a user waits for; the CPU times
+beside them are less disturbed by other processes on a shared machine.
 """
 
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -32,7 +35,9 @@ HEAVY = ("matplotlib", "xarray", "sympy", "scipy.integrate", "scipy.optimize", "
 BARS = {"first": 20.0, "second": 1.0, "report": 120.0}       # s, issue 15 item 3
 
 # Runs the CLI in this process, then prints the heavy modules it imported and, when
-# numba compiled anything, each compilation (function, seconds, exclusive of callees).
+# numba compiled anything, each compilation (function, CPU seconds, exclusive of the
+# compilations it triggered): CPU time, which other processes on a shared machine
+# slow down less than the wall clock.
 _CHILD = r"""
 import json, sys, time
 heavy = json.loads(sys.argv[1])
@@ -42,11 +47,11 @@ if sys.argv[2] == "1":
 
     class Listener(event.Listener):
         def on_start(self, e):
-            stack.append([time.perf_counter(), 0.0])
+            stack.append([time.process_time(), 0.0])
 
         def on_end(self, e):
             t0, inner = stack.pop()
-            dt = time.perf_counter() - t0
+            dt = time.process_time() - t0
             if stack:
                 stack[-1][1] += dt
             f = e.data["dispatcher"].py_func
@@ -62,20 +67,26 @@ sys.exit(code)
 
 
 def _run(args, cache, compiles=False, importtime=False):
-    """Run ``ctether args`` in a subprocess; ``(seconds, report dict, stderr)``."""
+    """Run ``ctether args`` in a subprocess; ``((wall s, CPU s), report dict, stderr)``."""
     env = dict(os.environ)
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = str(cache)
     cmd = [sys.executable] + (["-X", "importtime"] if importtime else [])
     cmd += ["-c", _CHILD, json.dumps(HEAVY), "1" if compiles else "0", *args]
+    cpu0 = _children_cpu()
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    dt = time.perf_counter() - t0
+    dt = time.perf_counter() - t0, _children_cpu() - cpu0
     if proc.returncode != 0:
         raise RuntimeError(f"ctether {' '.join(args)} failed ({proc.returncode}): "
                            f"{proc.stderr.strip().splitlines()[-1:]}")
     line = next(s for s in proc.stdout.splitlines() if s.startswith("@@"))
     return dt, json.loads(line[2:]), proc.stderr
+
+
+def _children_cpu():
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime
 
 
 def import_breakdown(stderr, top=12):
@@ -129,28 +140,31 @@ def main(small=False, full=False, repeats=3):
         where = "the user's numba cache" if small else "an empty numba cache"
         print(f"bench_coldstart: every command in a fresh subprocess, from {where}")
         first = tmp / "first.nc"
-        dt_first, rep, _ = _run(_simulate(first), cache, compiles=True)
+        (dt_first, cpu_first), rep, _ = _run(_simulate(first), cache, compiles=True)
         if small:
             print(f"(a) first 'ctether simulate radial-regulation --out': {dt_first:.2f} s "
-                  "(the user's cache: compiles only if it was stale)")
+                  f"(CPU {cpu_first:.2f} s; the user's cache: compiles only if stale)")
         else:
             print(f"(a) first 'ctether simulate radial-regulation --out', compiling: "
-                  f"{dt_first:.2f} s (bar < {BARS['first']:g} s: "
+                  f"{dt_first:.2f} s, CPU {cpu_first:.2f} s (bar < {BARS['first']:g} s: "
                   f"{'met' if dt_first < BARS['first'] else 'NOT met'})")
         total = sum(t for _, t in rep["compiles"])
         if rep["compiles"]:
-            print(f"    {len(rep['compiles'])} compilations, {total:.2f} s; the largest "
-                  "(exclusive of the functions they call):")
+            print(f"    {len(rep['compiles'])} compilations, CPU {total:.2f} s; the largest "
+                  "(exclusive of the compilations they trigger):")
             for name, t in sorted(rep["compiles"], key=lambda c: -c[1])[:10]:
                 print(f"    {t:7.2f} s  {name}")
-        times = []
+        times, cpus = [], []
         second = tmp / "second.nc"
         for _ in range(1 if small else repeats):
-            dt, rep2, _ = _run(_simulate(second), cache, compiles=True)
+            (dt, cpu), rep2, _ = _run(_simulate(second), cache, compiles=True)
             times.append(dt)
+            cpus.append(cpu)
+        best = min(times)
         print(f"(b) second 'ctether simulate radial-regulation --out' (cached): best "
-              f"{min(times):.2f} s, median {statistics.median(times):.2f} s of {len(times)} "
-              f"(bar < {BARS['second']:g} s: {'met' if min(times) < BARS['second'] else 'NOT met'})")
+              f"{best:.2f} s, median {statistics.median(times):.2f} s of {len(times)}, CPU "
+              f"best {min(cpus):.2f} s (bar < {BARS['second']:g} s: "
+              f"{'met' if best < BARS['second'] else 'NOT met'})")
         print(f"    compilations in the cached run: {len(rep2['compiles'])}")
         _, rep3, err = _run(_simulate(second), cache, importtime=True)
         ranked, total_import = import_breakdown(err)
@@ -165,9 +179,10 @@ def main(small=False, full=False, repeats=3):
         print(f"max |second - first| over the dataset {diff:g} (bit for bit: {same})")
         if full:
             report_cache = tmp / "numba-cache-report"
-            dt, _, _ = _run(["reproduce", "--out", str(tmp / "report")], report_cache)
-            print(f"(c) 'ctether reproduce --out DIR' from an empty cache: {dt:.1f} s "
-                  f"(bar < {BARS['report']:g} s: {'met' if dt < BARS['report'] else 'NOT met'})")
+            (dt, cpu), _, _ = _run(["reproduce", "--out", str(tmp / "report")], report_cache)
+            print(f"(c) 'ctether reproduce --out DIR' from an empty cache: {dt:.1f} s, CPU "
+                  f"{cpu:.1f} s (bar < {BARS['report']:g} s: "
+                  f"{'met' if dt < BARS['report'] else 'NOT met'})")
 
 
 if __name__ == "__main__":
