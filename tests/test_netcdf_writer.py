@@ -88,7 +88,7 @@ def _short():
         {"simulation.duration": 20000.0, "simulation.samples": 41})
 
 
-@pytest.mark.parametrize("change", ["bool", "coordinate", "encoding", "attr"])
+@pytest.mark.parametrize("change", ["bool", "coordinate", "encoding", "attr", "cf"])
 def test_anything_else_is_left_to_xarray(tmp_path, change):
     ds = _synthetic()
     attrs = dict(ds.attrs)
@@ -98,12 +98,16 @@ def test_anything_else_is_left_to_xarray(tmp_path, change):
         ds = ds.assign_coords(label=("run", np.array(["a", "b", "c"])))
     elif change == "encoding":
         ds["x"].encoding["zlib"] = True
+    elif change == "cf":                          # CF decoding would mask these values
+        ds["x"].attrs["missing_value"] = -1.0
     else:
         attrs["ok"] = True
     path = tmp_path / "never.nc"
     assert not ctio._write_plain_netcdf(ds, attrs, path)
     assert not path.exists()
-    if change != "attr":                          # xarray refuses a bool attribute itself
+    # the public writer still writes it, through xarray (which refuses a bool attribute
+    # itself, and reads missing_value back into the encoding)
+    if change in ("bool", "coordinate", "encoding"):
         ctio.write_dataset(ds, tmp_path / "x.nc")
         assert xr.open_dataset(tmp_path / "x.nc").load().identical(
             ds.assign_attrs(ctio.provenance()))

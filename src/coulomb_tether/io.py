@@ -319,6 +319,11 @@ class _Transaction:
                 d.rmdir()
 
 
+# attributes that xarray's CF encoding reads or writes: such a variable goes to xarray
+_CF_ATTRS = {"_FillValue", "missing_value", "scale_factor", "add_offset", "coordinates",
+             "calendar", "dtype", "_Unsigned", "_Encoding"}
+
+
 def _plain_attr(value):
     import numpy as np
 
@@ -329,10 +334,11 @@ def _plain_attr(value):
 def _write_plain_netcdf(ds, attrs, path):
     """Write ``ds`` with netCDF4 as ``Dataset.to_netcdf`` writes it; False if not plain.
 
-    ``to_netcdf`` imports dask and distributed when they are installed (a third of a
-    cached ``ctether simulate``) to ask for a scheduler this package never uses. The
+    ``to_netcdf`` imports dask and distributed when they are installed (0.3-0.5 s of
+    a cached ``ctether simulate``) to ask for a scheduler this package never uses. The
     package's datasets are plain: float, integer and text variables on their
-    dimensions, every coordinate an index, no encodings, number or text attributes.
+    dimensions, every coordinate an index, no encodings, number or text attributes,
+    none of the attributes that CF decoding acts on.
     Those are written here exactly as xarray's netCDF4 backend writes them (same
     dimensions, variables and attributes in the same order; floats with a NaN
     ``_FillValue``, text as variable-length strings; tests/test_netcdf_writer.py
@@ -353,7 +359,7 @@ def _write_plain_netcdf(ds, attrs, path):
             kinds[name] = str
         else:                                   # bool, object, dates, complex: xarray
             return False
-        if "_FillValue" in var.attrs or not all(_plain_attr(a) for a in var.attrs.values()):
+        if set(var.attrs) & _CF_ATTRS or not all(_plain_attr(a) for a in var.attrs.values()):
             return False
     import netCDF4
     import numpy as np

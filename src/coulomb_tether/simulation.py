@@ -187,8 +187,8 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
 
 def _dataset(scenario, problem, data):
     # Variables from arrays on the fast path: xarray's general conversion imports
-    # dask.array when it is installed (a fifth of a cached `ctether simulate`) to
-    # ask whether each array is one of its own.
+    # dask.array when it is installed (0.35 s of a cached `ctether simulate`) to ask
+    # whether each array is one of its own.
     def var(dims, values, name):
         unit, long_name = _ATTRS[name]
         return xr.Variable(dims, np.asarray(values), {"units": unit, "long_name": long_name},
