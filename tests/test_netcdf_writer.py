@@ -78,6 +78,18 @@ def test_simulation_dataset_is_written_as_xarray_writes_it(tmp_path, model):
     attrs = {**ds.attrs, **ctio.provenance(ds.attrs["scenario"])}
     ours, theirs, _ = _both(ds, attrs, tmp_path)
     assert _describe(ours) == _describe(theirs)
+    # simulate builds its variables on xarray's fast path: the dataset is the one
+    # xarray's general constructor makes from the same arrays (indexes included)
+    general = xr.Dataset(
+        {k: (v.dims, v.values, v.attrs) for k, v in ds.data_vars.items()},
+        coords={k: (c.dims, c.values.tolist() if c.dtype.kind == "U" else c.values, c.attrs)
+                for k, c in ds.coords.items()}, attrs=ds.attrs)
+    assert general.identical(ds)
+    for k in ds.indexes:
+        assert general.xindexes[k].equals(ds.xindexes[k])
+        assert general.xindexes[k].coord_dtype == ds.xindexes[k].coord_dtype
+        assert type(general.variables[k]) is type(ds.variables[k])
+        assert repr(general.variables[k]._data) == repr(ds.variables[k]._data)
 
 
 def _short():

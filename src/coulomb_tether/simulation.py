@@ -9,7 +9,9 @@ the scenario as TOML and the package version.
 import warnings
 
 import numpy as np
+import pandas as pd
 import xarray as xr
+from xarray.indexes import PandasIndex
 
 from ._version import __version__
 from .control import allocate_charges
@@ -186,13 +188,20 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
 
 
 def _dataset(scenario, problem, data):
-    # Variables from arrays on the fast path: xarray's general conversion imports
-    # dask.array when it is installed (0.35 s of a cached `ctether simulate`) to ask
-    # whether each array is one of its own.
+    # Variables on xarray's fast path, and the indexes built here from pandas: xarray's
+    # general conversion asks dask whether each array is one of its own, importing
+    # dask.array when installed (0.35 s of a cached `ctether simulate`), and building
+    # an index from an array imports dask itself (0.1-0.2 s). tests/test_netcdf_writer.py
+    # holds the result identical to the general constructor's.
     def var(dims, values, name):
         unit, long_name = _ATTRS[name]
         return xr.Variable(dims, np.asarray(values), {"units": unit, "long_name": long_name},
                            fastpath=True)
+
+    def index(dim, values, attrs=None):
+        values = np.asarray(values)
+        idx = PandasIndex(pd.Index(values, name=dim), dim, coord_dtype=values.dtype)
+        return idx.create_variables({dim: xr.Variable((dim,), values, attrs, fastpath=True)}), idx
 
     time = problem.time
     names = list(next(iter(data.values())))
@@ -207,12 +216,14 @@ def _dataset(scenario, problem, data):
     L_ref, L_ref_rate, _ = problem.profile.evaluate(time)
     for name, values in (("L_ref", L_ref), ("L_ref_rate", L_ref_rate)):
         variables[name] = var(("time",), values, name)
-    coords = {"time": xr.Variable(("time",), np.asarray(time, dtype=float),
-                                  {"units": "s", "long_name": "time"}, fastpath=True)}
-    if both:
-        coords["model"] = xr.Variable(("model",), np.array(list(data)), fastpath=True)
+    coords, indexes = {}, {}
+    for dim, values, coord_attrs in (
+            ("time", np.asarray(time, dtype=float), {"units": "s", "long_name": "time"}),
+            *((("model", np.array(list(data)), None),) if both else ())):
+        coord, indexes[dim] = index(dim, values, coord_attrs)
+        coords.update(coord)
     attrs = {"scenario": scenario.to_toml(), "coulomb_tether_version": __version__,
              "configuration": scenario.configuration, "Q_ref": problem.q_ref,
              "Q_ref_units": "C^2", "dynamics": problem.dynamics,
              "omega": problem.omega, "omega_units": "rad/s"}
-    return xr.Dataset(variables, coords=coords, attrs=attrs)
+    return xr.Dataset(variables, coords=xr.Coordinates(coords, indexes=indexes), attrs=attrs)
