@@ -58,6 +58,8 @@ ES = ("tests/test_electrostatics.py",)
 FS = ("tests/test_freespace.py",)
 RECONFIG = ("tests/test_reconfiguration.py",)
 PROFILES = ("tests/test_profiles.py",)
+OOP = ("tests/test_outofplane.py",)
+OOPF = PKG + "outofplane.py"
 
 EQ = PKG + "dynamics/equations.py"
 OBS = PKG + "dynamics/observe.py"
@@ -209,6 +211,28 @@ MUTANTS = [
            "return abs(rate) / (6.0 * omega**2 * L + 2.0 * k_c * Q * (m1 + m2) / (m1 * m2 * L * L))",
            "return abs(rate) / (6.0 * omega**2 * L + 2.0 * k_c * Q * (m1 + m2) / (m1 * m2 * L))",
            PROFILES),
+    # --- chapter 7: the uncontrolled out-of-plane angle ---------------------------
+    Mutant("oop-constant-A", OOPF,
+           "c * math.cos(self.phase0) + self.L0 * self.x0 * math.sin(self.phase0)",
+           "c * math.cos(self.phase0) - self.L0 * self.x0 * math.sin(self.phase0)", OOP),
+    Mutant("oop-initial-u-rate", OOPF,
+           "        v0 = (self.rate * self.x0 + self.L0 * self.xdot0) / self.w\n"
+           "        return (u0",
+           "        v0 = (self.L0 * self.xdot0) / self.w\n        return (u0", OOP),
+    Mutant("oop-amplitude-rate-term", OOPF,
+           "(self.rate * self.x0 + self.L0 * self.xdot0) / self.w)\n",
+           "(self.L0 * self.xdot0) / self.w)\n", OOP),
+    Mutant("oop-angle-rate-term", OOPF, "return udot / L - self.rate * u / (L * L)",
+           "return udot / L + self.rate * u / (L * L)", OOP),
+    Mutant("oop-damping-term", OOPF, "c = 2.0 * float(Ld) / float(L)",
+           "c = 1.0 * float(Ld) / float(L)", OOP),
+    Mutant("oop-ramp-ratio", OOPF, "math.hypot(profile.rate / w, profile.L0) / profile.L1",
+           "math.hypot(profile.rate / w, profile.L0) / profile.L0", OOP),
+    Mutant("oop-envelope-rate", OOPF, "u, ud = L1 * x, float(Ld) * x + L1 * xd",
+           "u, ud = L1 * x, L1 * xd", OOP),
+    Mutant("oop-worst-scaling", OOPF, "S = np.diag([1.0, 1.0 / w])", "S = np.diag([1.0, w])",
+           OOP),
+    Mutant("oop-oscillator-frequency", OOPF, "omega * math.sqrt(w2)", "omega * w2", OOP),
 ]
 
 

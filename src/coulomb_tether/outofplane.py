@@ -96,6 +96,16 @@ class ConstantRate:
         return math.hypot(self.L0 * self.x0,
                           (self.rate * self.x0 + self.L0 * self.xdot0) / self.w)
 
+    @property
+    def phase(self):
+        """The phase of the single cosine of Eq. 7.36, rad.
+
+        ``x = sqrt(A^2 + B^2) cos(w L0 / rate + w (t - t0) - phase) / L``, with
+        ``phase = atan2(A, B)``: the principal value ``tan^-1(A/B)`` that Eq. 7.36
+        prints is right only for ``B > 0`` and flips the sign of ``x`` otherwise.
+        """
+        return math.atan2(self.A, self.B)
+
     def length(self, t):
         """``L(t) = L0 + rate (t - t0)`` (Eq. 7.2), m."""
         return self.L0 + self.rate * (np.asarray(t, dtype=float) - self.t0)
@@ -350,8 +360,15 @@ def bound_for(profile, w, final_amplitude, *, angle="theta"):
                  closed_form=closed)
 
 
-def _uncontrolled(scenario):
-    """``(name, w)`` of the scenario's uncontrolled angle, or a one-line refusal."""
+def uncontrolled(scenario):
+    """``(name, w)`` of a scenario's uncontrolled out-of-plane angle (w in rad/s).
+
+    Raises
+    ------
+    ScenarioError
+        One line naming ``configuration`` (freespace, orbit-normal) or the thrust gain
+        that damps the angle (``control.K2``).
+    """
     from .configurations import get_configuration
 
     if scenario.configuration == "freespace":
@@ -393,7 +410,7 @@ def bound(scenario, final_amplitude):
     """
     from .profiles import from_scenario
 
-    name, w = _uncontrolled(scenario)
+    name, w = uncontrolled(scenario)
     return bound_for(from_scenario(scenario), w, final_amplitude, angle=name)
 
 
@@ -406,7 +423,7 @@ def predicted_amplitude(scenario):
     """
     from .profiles import from_scenario
 
-    name, w = _uncontrolled(scenario)
+    name, w = uncontrolled(scenario)
     profile = from_scenario(scenario)
     init = scenario.to_dict()["initial"]
     x0 = np.array([init.get(name, 0.0), init.get(f"{name}_rate", 0.0)])
