@@ -292,3 +292,31 @@ def test_reproduce_output_folder(run_cli):
         assert code == 2
 
     prop()
+
+
+# ------------------------------------------------------------------ bound
+
+BOUND = ["bound", "radial-contract", "--final-amplitude", "0.1", "--json"]
+BOUND_VALUES = {"--final-amplitude": NUMBERS,
+                "scenario": st.one_of(SCENARIOS, st.sampled_from(
+                    ["radial-contract", "radial-expand-smooth", "orbit-normal-contract",
+                     "along-track-contract"]))}
+
+
+@pytest.mark.parametrize("option", list(BOUND_VALUES))
+def test_bound_options(run_cli, option):
+    @SETTINGS
+    @given(value=BOUND_VALUES[option])
+    def prop(value):
+        argv = list(BOUND)
+        if option == "scenario":
+            argv[1] = value
+            # a file or name that cannot be read is named itself
+            names = ["scenario", "configuration", "reference", "control",
+                     *([value] if value.strip() else [])]
+        else:
+            argv = _replace(BOUND, option, value)
+            names = [option]
+        _check(run_cli, argv, names, json_out=True)
+
+    prop()

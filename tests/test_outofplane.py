@@ -227,3 +227,48 @@ def test_cli_bad_input_is_one_line(args, key):
     assert r.returncode == 2 and r.stdout == ""
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"ctether: error: {key}")
+
+
+def test_departure_from_the_linear_bound():
+    """docs/outofplane.md: the ramp's small-angle excess and its 10 % departure angle,
+    and the slow smooth profile that removes the excess."""
+    base = load_scenario("radial-contract")
+    ramp = S.departure(base, theta0=[0.005, 0.1, 0.15, 0.2, 0.3])
+    assert 0.035 < ramp.error[0] < 0.06              # +4.6 % measured
+    assert ramp.error[-1] < -0.1                      # the cubic stiffening
+    assert 0.15 < ramp.at < 0.21                      # 0.181 rad on the report's scan
+    slow = base.replace({"reference.kind": "smooth", "reference.sigma": [2400.0, 2400.0],
+                         "reference.feedforward": True})
+    d = S.departure(slow, theta0=[0.005])
+    assert abs(d.error[0]) < 0.02                     # -0.8 % measured
+
+
+def test_small_angle_difference_is_first_order_in_theta():
+    """Halving only theta0 (no other errors) halves nonlinear - closed form at small
+    angles: the product of theta with the motion the manoeuvre excites."""
+    from coulomb_tether import simulate
+
+    base = load_scenario("radial-contract").replace({"initial.dL": 0.0, "initial.psi": 0.0})
+    diffs = []
+    for th in (0.02, 0.01):
+        ds = simulate(base.replace({"initial.theta": th}), model="nonlinear")
+        t = ds["time"].values
+        inside = t <= 155520.0
+        sol = O.ConstantRate(25.0, RATE, W, th, 0.0)
+        diffs.append(np.abs(ds["theta"].values[inside] - sol.angle(t[inside])).max())
+    assert 1.8 < diffs[0] / diffs[1] < 2.2
+
+
+def test_nonlinear_amplitude_drains_after_the_manoeuvre():
+    """At 0.1 rad the oscillation loses about a fifth over six days after the end."""
+    from coulomb_tether import simulate
+
+    sc = load_scenario("radial-contract").replace({
+        "initial.dL": 0.0, "initial.psi": 0.0, "initial.theta": 0.1,
+        "simulation.duration": 155520.0 + 7 * 86400.0, "simulation.samples": 20001})
+    ds = simulate(sc, model="nonlinear")
+    t, x = ds["time"].values, np.abs(ds["theta"].values)
+    per = 2 * np.pi / W
+    first = x[(t > 155520.0) & (t <= 155520.0 + per)].max()
+    later = x[(t > 155520.0 + 6 * 86400.0) & (t <= 155520.0 + 6 * 86400.0 + per)].max()
+    assert 0.15 < 1 - later / first < 0.25
