@@ -284,7 +284,7 @@ class Bound:
     theta0_max_worst_case : float, rad
         ``final_amplitude / worst_case_ratio``: safe whatever the phase.
     closed_form : bool
-        True when the ratio is Eq. 7.39 itself (a ramp).
+        True for a ramp, where the ratio is Eq. 7.39 (the tests hold the map to it).
     """
 
     angle: str
@@ -319,11 +319,6 @@ def _envelope_ratio(profile, w, t_start, t_end):
     return math.hypot(u, ud / w) / L1
 
 
-def _ramp_ratio(profile, w):
-    """Eq. 7.39 at ``t_max``: ``sqrt((L'/w)^2 + L0^2) / (L0 + L' t_max)``."""
-    return math.hypot(profile.rate / w, profile.L0) / profile.L1
-
-
 def bound_for(profile, w, final_amplitude, *, angle="theta"):
     """The :class:`Bound` for a profile and an angle of frequency ``w``.
 
@@ -348,16 +343,15 @@ def bound_for(profile, w, final_amplitude, *, angle="theta"):
                             "changes the length, there is no reconfiguration to bound",
                             profile.L1)
     t_start, t_end = profile.start, profile.start + profile.duration
-    closed = profile.kind == "ramp"
-    ratio = (_ramp_ratio(profile, w) if closed
-             else _envelope_ratio(profile, w, t_start, t_end))
+    # for a ramp this is Eq. 7.39, sqrt((L'/w)^2 + L0^2) / L1, through the exact map
+    ratio = _envelope_ratio(profile, w, t_start, t_end)
     M = _scaled(transition(profile, w, t_from=t_start, t_to=t_end), w)
     worst = float(np.linalg.svd(M, compute_uv=False)[0])
     return Bound(angle=angle, w=float(w), t_start=t_start, t_end=t_end,
                  final_amplitude=float(final_amplitude), amplitude_ratio=float(ratio),
                  theta0_max=float(final_amplitude / ratio), worst_case_ratio=worst,
                  theta0_max_worst_case=float(final_amplitude / worst),
-                 closed_form=closed)
+                 closed_form=profile.kind == "ramp")
 
 
 def uncontrolled(scenario):
