@@ -47,6 +47,7 @@ _LAZY = {
     "simulate": ("simulation", "simulate"),
     "analyze": ("analysis", "analyze"),
     "simulate_ensemble": ("ensemble", "simulate_ensemble"),
+    "sweep": ("sweep", "sweep"),
     "ScenarioError": ("errors", "ScenarioError"),
     "PhysicalEvent": ("errors", "PhysicalEvent"),
 }

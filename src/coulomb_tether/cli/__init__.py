@@ -25,6 +25,7 @@ COMMAND_MODULES = [
     "bangbang",
     "sphere",
     "stability",
+    "sweep",
 ]
 
 
