@@ -34,7 +34,8 @@ class _Bar:
     """done/total, rate and ETA on stderr: redrawn in place on a terminal, else a line
     at most every few seconds."""
 
-    def __init__(self, stream=sys.stderr):
+    def __init__(self, stream=None):
+        stream = sys.stderr if stream is None else stream   # as it is now (tests swap it)
         self.stream, self.tty = stream, stream.isatty()
         self.start = self.first = None
         self.last_line = 0.0
