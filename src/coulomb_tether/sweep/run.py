@@ -61,6 +61,23 @@ def run_task(task, threads=1):
     return {name: values.reshape(task.shape) for name, values in out.items()}
 
 
+def _exit_with_parent(parent):
+    """Worker initializer: end this process when the sweep's process is gone.
+
+    A killed parent (kill -9) cannot stop its pool; without this its workers would
+    live on, orphaned, holding their cores.
+    """
+    import threading
+    import time
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="ctether-parent-watch").start()
+
+
 def _local_cores():
     try:
         return len(os.sched_getaffinity(0))
@@ -100,7 +117,9 @@ def _results(tasks, workers, client):
         return
     context = multiprocessing.get_context("spawn")   # fork after numba threads is unsafe
     with concurrent.futures.ProcessPoolExecutor(max_workers=min(workers, len(tasks)),
-                                                mp_context=context) as pool:
+                                                mp_context=context,
+                                                initializer=_exit_with_parent,
+                                                initargs=(os.getpid(),)) as pool:
         futures = {pool.submit(run_task, t): t for t in tasks}
         try:
             for future in concurrent.futures.as_completed(futures):
