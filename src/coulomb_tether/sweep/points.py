@@ -105,7 +105,7 @@ class Plan:
     ----------
     spec : Spec
     template : Scenario
-        The template with ``remove`` and ``[set]`` applied.
+        The template as loaded (``remove`` and ``[set]`` go with each point's values).
 
     Raises
     ------
@@ -157,10 +157,11 @@ class Plan:
         key = (outer, j if self._param_draws else None)
         if key not in self._templates:
             axes = self.spec.axes
-            changes = {axes[i].key: axes[i].values[k] for i, k in zip(self.outer, outer)}
+            changes = dict(self.spec.changes)
+            changes.update({axes[i].key: axes[i].values[k] for i, k in zip(self.outer, outer)})
             changes.update({k: float(self.draws[k][j]) for k in self._param_draws})
             try:
-                scenario = self.template.replace(changes)
+                scenario = self.template.replace(changes, remove=self.spec.remove)
             except ScenarioError as exc:
                 raise self._point_error(exc, outer, None, j) from None
             self._templates[key] = scenario
@@ -179,6 +180,8 @@ class Plan:
         key = exc.key
         if any(a.key == key for a in axes):
             where = f"grid.{key}"
+        elif key in self.spec.changes:
+            where = f"set.{key}"
         elif key in self.draws:
             where = f"draws.{key} (draw {j})"
         else:                      # a cross-field check: name the point's coordinates

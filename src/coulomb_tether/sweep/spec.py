@@ -256,14 +256,15 @@ def parse(spec):
     Returns
     -------
     (Spec, Scenario)
-        The spec and the template with ``remove`` and ``[set]`` applied (validated).
+        The spec and the template as loaded: ``remove`` and ``[set]`` are applied with
+        each point's values (a template may lack what the grid gives, e.g. the gains).
 
     Raises
     ------
     ScenarioError
         The first mistake, naming its key.
     """
-    from ..scenario import Scenario, fields_of, load_scenario, scenario_text
+    from ..scenario import fields_of, load_scenario, scenario_text
 
     data, base = read(spec)
     for key in data:
@@ -285,12 +286,12 @@ def parse(spec):
                             "to sweep", name)
     remove = _keys("remove", data.get("remove", []))
     changes = dict(_table("set", data.get("set", {})))
-    try:
-        template = template.replace(changes, remove=remove)
-    except ScenarioError as exc:
-        raise ScenarioError(exc.key if exc.key in changes or exc.key in remove
-                            else f"set.{exc.key}", exc.reason, exc.value) from None
-    fields = fields_of(template.configuration)
+    for key in list(changes) + list(remove):
+        if not isinstance(key, str) or "." not in key:
+            raise ScenarioError(f"set.{key}" if key in changes else "remove",
+                                "expected a dotted key such as 'simulation.duration'", key)
+    configuration = template.configuration
+    fields = fields_of(configuration)
 
     def scalar_field(where, key):
         if not isinstance(key, str) or "." not in key:
@@ -298,7 +299,7 @@ def parse(spec):
                                 "'control.C1'")
         if key not in fields:
             raise ScenarioError(where, f"unknown key: not a field of "
-                                f"{template.configuration} scenarios (see 'ctether show "
+                                f"{configuration} scenarios (see 'ctether show "
                                 "--resolved')")
         field = fields[key]
         if field.kind not in ("float", "int"):
@@ -352,7 +353,6 @@ def parse(spec):
     points = math.prod(len(a.values) for a in axes) * count
     if points > MAX_POINTS:
         raise ScenarioError("grid", f"{points} points is more than {MAX_POINTS}")
-    assert isinstance(template, Scenario)
     spec = Spec(name, text, remove, {k: changes[k] for k in changes}, tuple(axes),
                 tuple(sorted(draws, key=lambda d: d.key)), count, seed, settle, batch)
     return spec, template

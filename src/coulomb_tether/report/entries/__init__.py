@@ -9,6 +9,7 @@ MODULES = [
     "electrostatics",
     "reconfiguration",
     "reconfiguration_studies",
+    "sweeps",
 ]
 
 
