@@ -77,17 +77,20 @@ def main(small=False):
             scenario, initial, reduce="summary", tail=1.0, threads=threads))
     clock, clock_store = _Clock(), _Clock()
     t2, two = _timed(lambda: ct.sweep(s, workers=2, progress=clock))
-    with tempfile.TemporaryDirectory() as folder:
-        t_store, _ = _timed(lambda: ct.sweep(s, workers=2, out=folder,
-                                             progress=clock_store))
-    for label, t in (("engine alone, simulate_ensemble summary, 1 thread", engine[1]),
-                     ("engine alone, simulate_ensemble summary, 2 threads", engine[2]),
-                     ("sweep, 1 worker (in process)", t1),
-                     ("sweep, 2 worker processes (pool start included)", t2),
-                     ("sweep, 2 workers, into DIR/sweep.zarr", t_store)):
+    timings = [("engine alone, simulate_ensemble summary, 1 thread", engine[1]),
+               ("engine alone, simulate_ensemble summary, 2 threads", engine[2]),
+               ("sweep, 1 worker (in process)", t1),
+               ("sweep, 2 worker processes (pool start included)", t2)]
+    steady = [("sweep, 2 workers, once started (first block to last)", clock)]
+    if not small:                      # a third pool start: by hand only
+        with tempfile.TemporaryDirectory() as folder:
+            t_store, _ = _timed(lambda: ct.sweep(s, workers=2, out=folder,
+                                                 progress=clock_store))
+        timings.append(("sweep, 2 workers, into DIR/sweep.zarr", t_store))
+        steady.append(("sweep, 2 workers, into the store, once started", clock_store))
+    for label, t in timings:
         print(f"  {label:52} {n / t:9.0f} points/s  ({t:6.2f} s)")
-    for label, c in (("sweep, 2 workers, once started (first block to last)", clock),
-                     ("sweep, 2 workers, into the store, once started", clock_store)):
+    for label, c in steady:
         print(f"  {label:52} {c.steady():9.0f} points/s")
     print(f"  scaling 1 -> 2 workers: {t1 / t2:.2f}x with the pool start, "
           f"{clock.steady() * t1 / n:.2f}x once started")

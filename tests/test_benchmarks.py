@@ -26,6 +26,10 @@ CHECKS = {
         (rf"max relative difference voltage {NUM}, switch time {NUM}", 1e-11),
         (rf"unconverged: shooting {NUM}, semi-analytic {NUM}", 0),
     ],
+    "bench_sweep": [
+        # a maximum is exact: the sweep's max |dL| is the ensemble's own (measured 0)
+        (rf"max \|sweep max\|dL\| - ensemble max_abs_tail\| {NUM} m", 0),
+    ],
     "bench_reconfiguration": [
         # numba against solve_ivp on the reconfigurations (measured 6.2e-11 m)
         (rf"max \|dL numba - dL scipy\| over the reconfigurations {NUM} m", 1e-9),
