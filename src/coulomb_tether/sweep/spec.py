@@ -218,8 +218,8 @@ def read(spec):
     Parameters
     ----------
     spec : str, os.PathLike or dict
-        A path of a ``.toml`` file, TOML text (anything holding a newline or ``=``) or
-        the parsed mapping.
+        A path of a ``.toml`` file, TOML text (a string holding a newline, or an ``=``
+        and naming no file) or the parsed mapping.
     """
     if isinstance(spec, Mapping):
         return dict(spec), Path.cwd()
@@ -227,7 +227,8 @@ def read(spec):
         raise ScenarioError("spec", "expected a TOML file path, TOML text or a dict, got "
                             f"{type(spec).__name__}", spec)
     text = os.fspath(spec)
-    if isinstance(spec, str) and ("\n" in text or "=" in text):
+    is_text = isinstance(spec, str) and ("\n" in text or "=" in text)
+    if is_text and not ("\n" not in text and Path(text).is_file()):
         source, base, name = text, Path.cwd(), "spec"
     else:
         path = Path(text)
