@@ -187,3 +187,28 @@ def test_cli_options(run_cli, tmp_path):
     code, _, err = run_cli("sweep", str(spec), "--workers", "0", "--out", str(tmp_path / "o"))
     assert code == 2 and "--workers = 0: must be at least 1" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_wide_initial_axis_is_one_template_in_pieces():
+    # 600 points along an initial.* axis share one template; they run in pieces of
+    # RUNS = 512 (bounded memory) and each is the ensemble's own run, bit for bit
+    spec = """
+scenario = "radial-regulation"
+batch = 4
+[set]
+"simulation.duration" = 43200.0
+"simulation.samples" = 101
+[grid]
+"initial.dL" = {start = -1.0, stop = 1.0, num = 600}
+"""
+    ds = ct.sweep(spec, workers=1)
+    assert ds["status"].dims == ("initial.dL", "draw") and ds["status"].shape == (600, 1)
+    assert ds["initial.dL"].values[0] == -1.0 and ds["initial.dL"].values[-1] == 1.0
+    template = ct.load_scenario("radial-regulation").replace(
+        {"simulation.duration": 43200.0, "simulation.samples": 101})
+    ens = ct.simulate_ensemble(template, {"initial.dL": ds["initial.dL"].values},
+                               reduce="summary", tail=1.0)
+    np.testing.assert_array_equal(ds["max_abs_dL"].values[:, 0],
+                                  ens["dL"].sel(stat="max_abs_tail").values)
+    np.testing.assert_array_equal(ds["final_dL"].values[:, 0],
+                                  ens["dL"].sel(stat="final").values)

@@ -37,6 +37,10 @@ from .spec import parse
 from .store import Store, with_messages
 
 
+#: most runs whose time histories a task holds at once
+RUNS = 512
+
+
 def run_task(task, threads=1):
     """Run one block; ``{metric: array of the block's shape}``.
 
@@ -54,9 +58,13 @@ def run_task(task, threads=1):
         if not initial:                 # nothing varies in [initial]: the template's own
             dL = scenario.initial.dL
             initial = {"initial.dL": np.full(positions.size, dL)}
-        ds = simulate_ensemble(scenario, initial, threads=threads)
-        for name, values in from_ensemble(ds, task.settle_dL).items():
-            out[name][positions] = values
+        # histories of at most RUNS runs at a time: a block along wide initial.* axes
+        # may hold many more points than ``batch``; a run's bits do not depend on it
+        for lo in range(0, positions.size, RUNS):
+            part = {k: v[lo:lo + RUNS] for k, v in initial.items()}
+            ds = simulate_ensemble(scenario, part, threads=threads)
+            for name, values in from_ensemble(ds, task.settle_dL).items():
+                out[name][positions[lo:lo + RUNS]] = values
         out["hurwitz"][positions] = hurwitz_verdict(scenario)
     return {name: values.reshape(task.shape) for name, values in out.items()}
 
