@@ -215,8 +215,6 @@ def sweep(spec, *, out=None, workers=None, client=None, progress=None):
 
 
 def _in_memory(plan, arrays):
-    import xarray as xr
-
     from .store import _skeleton
 
     skeleton = _skeleton(plan)
