@@ -26,6 +26,7 @@ COMMAND_MODULES = [
     "sphere",
     "stability",
     "bound",
+    "sweep",
 ]
 
 

@@ -10,6 +10,7 @@ MODULES = [
     "reconfiguration",
     "reconfiguration_studies",
     "outofplane",
+    "sweeps",
 ]
 
 
