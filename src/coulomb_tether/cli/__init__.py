@@ -25,6 +25,8 @@ COMMAND_MODULES = [
     "bangbang",
     "sphere",
     "stability",
+    "bound",
+    "sweep",
 ]
 
 

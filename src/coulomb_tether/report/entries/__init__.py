@@ -9,6 +9,8 @@ MODULES = [
     "electrostatics",
     "reconfiguration",
     "reconfiguration_studies",
+    "outofplane",
+    "sweeps",
 ]
 
 
