@@ -26,6 +26,10 @@ CHECKS = {
         (rf"max relative difference voltage {NUM}, switch time {NUM}", 1e-11),
         (rf"unconverged: shooting {NUM}, semi-analytic {NUM}", 0),
     ],
+    "bench_ensemble": [
+        # the compiled summary against NumPy on the histories (measured 1.1e-16)
+        (rf"summary vs NumPy on the histories: max rel\. diff {NUM}", 1e-14),
+    ],
     "bench_reconfiguration": [
         # numba against solve_ivp on the reconfigurations (measured 6.2e-11 m)
         (rf"max \|dL numba - dL scipy\| over the reconfigurations {NUM} m", 1e-9),

@@ -1,5 +1,7 @@
 """Ensembles: parallel == serial bit for bit, equal to single runs bit for bit, bounded memory."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -44,16 +46,61 @@ def test_summary_reduction(short, inputs):
     full = simulate_ensemble(short, inputs)
     summ = simulate_ensemble(short, inputs, reduce="summary", tail=0.2)
     assert summ.dL.dims == ("run", "stat")
+    assert list(summ.stat.values) == ["final", "max_abs_tail", "rms_tail"]
+    assert summ.dL.attrs == full.dL.attrs and set(summ.data_vars) == set(full.data_vars)
     tail = full.time >= full.time[-1] * 0.8 - 1e-6
     assert tail.sum() == 61                     # the last 20 % of 301 samples
-    # the same reductions of the same bits (a maximum is exact; the RMS is summed in
-    # the same order by numpy, measured exact)
-    np.testing.assert_array_equal(summ.dL.sel(stat="final"), full.dL.isel(time=-1))
-    np.testing.assert_array_equal(summ.dL.sel(stat="max_abs_tail"),
-                                  np.abs(full.dL.where(tail, drop=True)).max("time"))
-    np.testing.assert_allclose(summ.dL.sel(stat="rms_tail"),
-                               np.sqrt((full.dL.where(tail, drop=True) ** 2).mean("time")),
-                               rtol=1e-15, atol=0)
+    # the compiled kernel observes the tail alone and reduces it per sample: the
+    # statistics of the same bits as NumPy's on the full histories (a final value and
+    # a maximum are exact; the RMS is summed in another order, measured 2.2e-16)
+    for var in ("L", "dL", "psi", "theta", "Q", "q1", "q2", "cm_offset", "saturated"):
+        np.testing.assert_array_equal(summ[var].sel(stat="final"), full[var].isel(time=-1))
+        np.testing.assert_array_equal(summ[var].sel(stat="max_abs_tail"),
+                                      np.abs(full[var].where(tail, drop=True)).max("time"))
+        np.testing.assert_allclose(summ[var].sel(stat="rms_tail"),
+                                   np.sqrt((full[var].where(tail, drop=True) ** 2).mean("time")),
+                                   rtol=2e-15, atol=0, err_msg=var)
+
+
+def test_summary_of_stopped_runs_skips_the_nan_samples(short):
+    # run 1 collides at 24.94 s: with tail = 1 its statistics are NumPy's
+    # nan-statistics of the samples before the collision; with tail = 0.1 none is left
+    # (NaN); its final value is NaN either way
+    initial = {"initial.dL_rate": [0.0, -1.0, 0.0]}
+    full = simulate_ensemble(short, initial)
+    for tail in (1.0, 0.1):
+        summ = simulate_ensemble(short, initial, reduce="summary", tail=tail)
+        mask = full.time >= full.time[-1] * (1 - tail) - 1e-9 * full.time[-1]
+        for var in ("L", "psi", "Q"):
+            h = full[var].values[:, mask.values]
+            with np.errstate(invalid="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)    # all-NaN tails
+                expected = np.stack([full[var].values[:, -1], np.nanmax(np.abs(h), axis=1),
+                                     np.sqrt(np.nanmean(h**2, axis=1))], axis=1)
+            np.testing.assert_allclose(summ[var].values, expected, rtol=2e-15, atol=0,
+                                       equal_nan=True, err_msg=f"{var}, tail {tail}")
+        assert np.isnan(summ.L.values[1, 0])               # no final value after a stop
+        assert np.isnan(summ.L.values[1, 1]) == (tail < 1)  # NaN only if nothing was left
+        assert np.isfinite(summ.L.values[[0, 2]]).all()
+
+
+def test_compiled_atan2_against_numpy():
+    from coulomb_tether.dynamics.observe import atan2
+
+    rng = np.random.default_rng(5)
+    y, x = rng.normal(size=(2, 4000)) * 10.0 ** rng.uniform(-200, 200, size=(2, 4000))
+    # every octant, the reduction's boundaries, zeros and the axes
+    t3 = np.tan(3 * np.pi / 8)
+    extra = [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0), (0.0, 0.0), (1.0, 1.0),
+             (-1.0, -1.0), (0.66, 1.0), (0.6600001, 1.0), (t3, 1.0), (-t3, -1.0),
+             (1e-300, -1.0), (-1e-300, -1.0), (5e-324, 1.0)]
+    y = np.concatenate([y, [e[0] for e in extra]])
+    x = np.concatenate([x, [e[1] for e in extra]])
+    got = np.array([atan2(a, b) for a, b in zip(y, x)])
+    ref = np.arctan2(y, x)
+    # within 2 ulp of the result (Cephes' bound; measured 2)
+    assert np.all(np.abs(got - ref) <= 2 * np.spacing(np.abs(ref)) + 5e-324)
+    assert atan2(0.0, -1.0) == np.pi and atan2(-0.0, -1.0) == -np.pi
 
 
 def test_memory_guard_and_bad_input(short):

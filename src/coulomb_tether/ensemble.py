@@ -24,12 +24,13 @@ from ._version import __version__
 from .dynamics import engine as _engine
 from .dynamics.equations import MODELS, to_inertial
 from .dynamics.layout import CONFIG
-from .dynamics.observe import ANGLE_CODES, NCHAN, block_size, integrate_observe_many, named
+from .dynamics.observe import (ANGLE_CODES, NCHAN, STATS, block_size,
+                               integrate_observe_many, outputs)
 from .dynamics.problem import build, initial_offsets
 from .errors import ScenarioError, check_choice, check_count
 
 #: per-run statistics of ``reduce="summary"`` (over the last ``tail`` of the run)
-SUMMARY = ("final", "max_abs_tail", "rms_tail")
+SUMMARY = STATS
 
 
 def _as_floats(dotted, values):
@@ -74,9 +75,10 @@ def _check_runs(scenario, arrays, n):
     from .scenario import initial_checker
 
     check = initial_checker(scenario)
+    columns = {key: values.tolist() for key, values in arrays.items()}
     for i in range(n):
         try:
-            check({key: float(values[i]) for key, values in arrays.items()})
+            check({key: column[i] for key, column in columns.items()})
         except ScenarioError as exc:
             raise ScenarioError(exc.key, f"{exc.reason} (ensemble run {i})",
                                 exc.value) from None
@@ -147,53 +149,59 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
                             "configuration's angles in compiled code",
                             scenario.configuration)
     samples = problem.tau.size
-    if reduce == "none" and n * samples * 8 * 8 > max_bytes:  # 8 variables of 8 bytes
+    kept = outputs(problem)
+    if reduce == "none" and n * samples * 8 * len(kept) > max_bytes:
         raise ScenarioError("reduce", f"{n} runs x {samples} samples would need "
-                            f"{n * samples * 64 / 1024**3:.1f} GiB; use reduce='summary' "
-                            "or fewer simulation.samples", reduce)
+                            f"{n * samples * 8 * len(kept) / 1024**3:.1f} GiB; use "
+                            "reduce='summary' or fewer simulation.samples", reduce)
     base = scenario.to_dict()["initial"]
     m1, m2 = problem.masses
     dynamics = problem.dynamics
     contact = (problem.radii[0] + problem.radii[1]) / problem.l0
     time = problem.time
     tail_mask = time >= time[-1] * (1.0 - tail) - 1e-9 * time[-1]
+    first_tail = int(np.argmax(tail_mask))      # the mask is a suffix: it holds the last
+    rows = np.full(NCHAN, -1, dtype=np.int64)
+    for v, (c, _) in enumerate(kept):
+        rows[c] = v
+    # the kernel writes every run's channels straight into the arrays the dataset
+    # holds (one contiguous (runs, samples) or (runs, 3) block per variable)
+    summary = reduce == "summary"
+    hist = np.empty((len(kept), 0 if summary else n, samples))
+    stats = np.empty((len(kept), n if summary else 0, len(SUMMARY)))
     status = np.zeros(n, dtype=np.int64)
     t_stop = np.zeros(n)
     n_steps = np.zeros(n, dtype=np.int64)
-    results = {}
+    scales = np.array([m1, m2, problem.l0, problem.q0, problem.omega])
     previous = _set_threads(threads)
+    workers = numba.get_num_threads()
     try:
         for start in range(0, n, chunk):
             stop = min(start + chunk, n)
             k = stop - start
             Y0 = np.empty((k, 12))
+            # Python floats, not NumPy scalars: the same bits, at half the cost per run
+            columns = {key: arr[start:stop].tolist() for key, arr in arrays.items()}
+            values = dict(base)
             for i in range(k):
-                values = dict(base)
-                values.update({key: arr[start + i] for key, arr in arrays.items()})
+                for key, column in columns.items():
+                    values[key] = column[i]
                 Y0[i] = initial_offsets(problem.config, values, problem.l0, problem.omega,
                                         m1, m2)
             if dynamics == "inertial":
                 Y0 = to_inertial(0.0, Y0, problem.rn)
             P = np.broadcast_to(problem.p, (k, problem.p.size)).copy()
-            ch = np.empty((k, NCHAN, samples))
-            s, ts, ns = (np.empty(k, dtype=np.int64), np.empty(k), np.empty(k, dtype=np.int64))
             integrate_observe_many(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
-                                   problem.atol, np.full(k, contact), 10_000_000,
-                                   np.array([m1, m2, problem.l0, problem.q0, problem.omega]),
-                                   dynamics == "inertial", ch, s, ts, ns,
-                                   block_size(samples, k, numba.get_num_threads()))
-            status[start:stop], t_stop[start:stop], n_steps[start:stop] = s, ts, ns
-            obs = named(problem, ch, axis=1)
-            for var, values in obs.items():
-                if reduce == "none":
-                    results.setdefault(var, np.empty((n, samples)))[start:stop] = values
-                else:
-                    results.setdefault(var, np.empty((n, len(SUMMARY))))[start:stop] = \
-                        _summary(values, tail_mask)
+                                   problem.atol, np.full(k, contact), 10_000_000, scales,
+                                   dynamics == "inertial", rows, start, first_tail, summary,
+                                   hist, stats, status[start:stop], t_stop[start:stop],
+                                   n_steps[start:stop], block_size(samples, k, workers),
+                                   workers)
             if progress is not None:
                 progress(stop)
     finally:
         _set_threads(previous)
+    results = {name: (stats if summary else hist)[v] for v, (_, name) in enumerate(kept)}
     return _dataset(scenario, problem, arrays, results, status, t_stop, n_steps, reduce, tail)
 
 
@@ -202,13 +210,6 @@ def _set_threads(threads):
     if threads is not None:          # checked by simulate_ensemble
         numba.set_num_threads(threads)
     return previous
-
-
-def _summary(values, tail_mask):
-    final = values[:, -1]
-    t = values[:, tail_mask]
-    return np.stack([final, np.nanmax(np.abs(t), axis=1) if t.size else final,
-                     np.sqrt(np.nanmean(t**2, axis=1)) if t.size else np.abs(final)], axis=1)
 
 
 def _dataset(scenario, problem, arrays, results, status, t_stop, n_steps, reduce, tail):

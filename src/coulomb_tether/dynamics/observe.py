@@ -40,6 +40,45 @@ def _cross(ax, ay, az, bx, by, bz):
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
+#: Cephes' rational approximation of atan on [0, 0.66] (Moshier, atan.c):
+#: ``atan(t) = t + t z P(z) / Q(z)``, z = t^2, relative error 1.8e-16
+_ATAN_P = (-8.750608600031904122785e-1, -1.615753718733365076637e1,
+           -7.500855792314704667340e1, -1.228866684490136173410e2,
+           -6.485021904942025371773e1)
+_ATAN_Q = (2.485846490142306297962e1, 1.650270098316988542046e2,
+           4.328810604912902668951e2, 4.853903996359136964868e2,
+           1.945506571482613964425e2)
+_T3P8 = 2.41421356237309504880          # tan(3 pi / 8)
+_MOREBITS = 6.123233995736765886130e-17  # pi/2 - fl(pi/2)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def atan2(y, x):
+    """``atan2(y, x)`` in (-pi, pi] within 2 ulp, without branches.
+
+    libm's atan2 is a call the loop vectoriser cannot widen, and it took a third of
+    an ensemble's observation; this one is selects and arithmetic, so the
+    observation loops compile to vector instructions. Cephes' argument reduction
+    (to |t| <= 0.66 through pi/4 or pi/2) with a single division for it.
+    """
+    ax = abs(x)
+    ay = abs(y)
+    big = ay > _T3P8 * ax
+    mid = ay > 0.66 * ax
+    num = -ax if big else (ay - ax if mid else ay)
+    den = ay if big else (ay + ax if mid else ax)
+    base = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
+    more = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
+    t = num / den if den != 0.0 else 0.0            # atan2(0, 0) = 0
+    z = t * t
+    P, Q = _ATAN_P, _ATAN_Q
+    r = z * ((((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4]) \
+        / (((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4])
+    a = base + (t * r + t + more)
+    a = math.pi - a if x < 0.0 else a
+    return math.copysign(a, y)
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def angles(code, x, y, z):
     """Exact (a1, a2) of configuration ``code`` from the relative vector (Hill axes).
@@ -48,11 +87,11 @@ def angles(code, x, y, z):
     (a test holds them equal). Code 0, radial: 3-2-1 angles of Eq. 4.9.
     """
     if code == 0.0:
-        return math.atan2(y, x), math.atan2(-z, math.hypot(x, y))
+        return atan2(y, x), atan2(-z, math.sqrt(x * x + y * y))
     if code == 1.0:      # along-track 3-1 angles: r = L (-s psi c phi, c psi c phi, s phi)
-        return math.atan2(-x, y), math.atan2(z, math.hypot(x, y))
+        return atan2(-x, y), atan2(z, math.sqrt(x * x + y * y))
     if code == 2.0:      # orbit-normal 2-1 angles: r = L (s th c phi, -s phi, c th c phi)
-        return math.atan2(x, z), math.atan2(-y, math.hypot(x, z))
+        return atan2(x, z), atan2(-y, math.sqrt(x * x + z * z))
     return np.nan, np.nan
 
 
@@ -76,71 +115,110 @@ def body_axes(code, a1, a2):
 ANGLE_CODES = (0, 1, 2)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _geometry(Y, begin, count, Rn, w1, w2, l0, code, T):
+    """Samples ``begin..count-1`` of the states ``Y`` (samples x 12, flat): L, L'
+    (nondimensional, into rows 0 and 1 of ``T``), the angles (rows 2, 3) and the
+    centre-of-mass offset (m, row 7).
+
+    No branch depends on the sample and ``code`` is a constant at each call site, so
+    the loop compiles to vector instructions over samples; vector and scalar code give
+    the same bits (no fast-math: no reassociation, no contraction). The state's
+    stride is the literal 12: with a run-time stride LLVM vectorises only for a
+    stride of 1 and runs the scalar loop (measured: 1.7x slower).
+    """
+    for j in range(begin, count):
+        o = 12 * j
+        rx, ry, rz = Y[o] - Y[o + 6], Y[o + 1] - Y[o + 7], Y[o + 2] - Y[o + 8]
+        vx, vy, vz = Y[o + 3] - Y[o + 9], Y[o + 4] - Y[o + 10], Y[o + 5] - Y[o + 11]
+        cx = w1 * Y[o] + w2 * Y[o + 6]
+        cy = w1 * Y[o + 1] + w2 * Y[o + 7]
+        cz = w1 * Y[o + 2] + w2 * Y[o + 8]
+        cvx = w1 * Y[o + 3] + w2 * Y[o + 9]
+        cvy = w1 * Y[o + 4] + w2 * Y[o + 10]
+        cvz = w1 * Y[o + 5] + w2 * Y[o + 11]
+        px, py, pz = cx + Rn, cy, cz
+        # inertial velocity of the centre of mass in rotating axes: rho' + e_z x r
+        ux, uy, uz = cvx - py, cvy + px, cvz
+        inv = 1.0 / math.sqrt(px * px + py * py + pz * pz)
+        orx, ory, orz = px * inv, py * inv, pz * inv
+        hx, hy, hz = _cross(px, py, pz, ux, uy, uz)
+        inv = 1.0 / math.sqrt(hx * hx + hy * hy + hz * hz)
+        ohx, ohy, ohz = hx * inv, hy * inv, hz * inv
+        otx, oty, otz = _cross(ohx, ohy, ohz, orx, ory, orz)
+        xr = rx * orx + ry * ory + rz * orz
+        yr = rx * otx + ry * oty + rz * otz
+        zr = rx * ohx + ry * ohy + rz * ohz
+        T[0, j] = math.sqrt(xr * xr + yr * yr + zr * zr)
+        T[1, j] = (rx * vx + ry * vy + rz * vz) / math.sqrt(rx * rx + ry * ry + rz * rz)
+        a1, a2 = angles(code, xr, yr, zr)
+        T[2, j] = a1
+        T[3, j] = a2
+        T[7, j] = math.sqrt(cx * cx + cy * cy + cz * cz) * l0
+
+
 @njit(cache=True, error_model="numpy")
-def observe_sample(tau, y, p, m1, m2, l0, q0, omega, out):
-    """Observe the relative-form state ``y`` (12,) at ``tau`` into the channels ``out`` (SI)."""
-    Rn = p[RN]
+def observe_series(tau, Y, begin, count, p, m1, m2, l0, q0, omega, T):
+    """Observe samples ``begin..count-1`` of one run into the channels ``T`` (channels, samples).
+
+    ``tau`` (samples,) are the sample times, ``Y`` (samples, 12) the relative-form
+    states (C-contiguous); ``T`` receives every channel of :data:`CHANNELS` in SI units (row c is
+    channel c). The one observer of single runs (:func:`observe`) and ensembles
+    (:func:`integrate_observe_many`), so both give the same bits.
+    """
     M = m1 + m2
-    rx, ry, rz = y[0] - y[6], y[1] - y[7], y[2] - y[8]
-    vx, vy, vz = y[3] - y[9], y[4] - y[10], y[5] - y[11]
-    cx = (m1 * y[0] + m2 * y[6]) / M
-    cy = (m1 * y[1] + m2 * y[7]) / M
-    cz = (m1 * y[2] + m2 * y[8]) / M
-    cvx = (m1 * y[3] + m2 * y[9]) / M
-    cvy = (m1 * y[4] + m2 * y[10]) / M
-    cvz = (m1 * y[5] + m2 * y[11]) / M
-    px, py, pz = cx + Rn, cy, cz
-    # inertial velocity of the centre of mass in rotating axes: rho' + e_z x r
-    ux, uy, uz = cvx - py, cvy + px, cvz
-    n = math.sqrt(px * px + py * py + pz * pz)
-    orx, ory, orz = px / n, py / n, pz / n
-    hx, hy, hz = _cross(px, py, pz, ux, uy, uz)
-    nh = math.sqrt(hx * hx + hy * hy + hz * hz)
-    ohx, ohy, ohz = hx / nh, hy / nh, hz / nh
-    otx, oty, otz = _cross(ohx, ohy, ohz, orx, ory, orz)
-    xr = rx * orx + ry * ory + rz * orz
-    yr = rx * otx + ry * oty + rz * otz
-    zr = rx * ohx + ry * ohy + rz * ohz
-    L = math.sqrt(xr * xr + yr * yr + zr * zr)
-    L_rate = (rx * vx + ry * vy + rz * vz) / math.sqrt(rx * rx + ry * ry + rz * rz)
-    a1, a2 = angles(p[CONFIG], xr, yr, zr)
-    lr, lrd, _ = reference_state(tau, p)
-    # the law the right-hand side applies, from the same exact L and L'
-    Qn, saturated = commanded_charge(tau, L, L_rate, p)
-    Q = Qn * q0
-    q1 = math.sqrt(abs(Q))
-    out[0] = L * l0
-    out[1] = (L - lr) * l0
-    out[2] = a1
-    out[3] = a2
-    out[4] = Q
-    out[5] = q1
-    out[6] = q1 if Q > 0 else (-q1 if Q < 0 else 0.0)
-    out[7] = math.sqrt(cx * cx + cy * cy + cz * cz) * l0
+    code = p[CONFIG]
+    flat = Y.reshape(Y.size)
+    # one loop per configuration, each with its angles' code a constant
+    if code == 0.0:
+        _geometry(flat, begin, count, p[RN], m1 / M, m2 / M, l0, 0.0, T)
+    elif code == 1.0:
+        _geometry(flat, begin, count, p[RN], m1 / M, m2 / M, l0, 1.0, T)
+    else:
+        _geometry(flat, begin, count, p[RN], m1 / M, m2 / M, l0, 2.0, T)
+    for j in range(begin, count):
+        L = T[0, j]
+        lr, lrd, _ = reference_state(tau[j], p)
+        # the law the right-hand side applies, from the same exact L and L'
+        Qn, saturated = commanded_charge(tau[j], L, T[1, j], p)
+        Q = Qn * q0
+        q1 = math.sqrt(abs(Q))
+        T[0, j] = L * l0
+        T[1, j] = (L - lr) * l0
+        T[4, j] = Q
+        T[5, j] = q1
+        T[6, j] = q1 if Q > 0 else (-q1 if Q < 0 else 0.0)
+        T[11, j] = lr * l0
+        T[12, j] = lrd * l0 * omega
+        T[13, j] = 1.0 if saturated else 0.0
+    if code == 0.0:
+        for j in range(begin, count):
+            T[8, j] = 0.0
+            T[9, j] = 0.0
+            T[10, j] = 0.0
+        return
     # thrust of craft 1 along its exact body axes (N), as the simulation applies it:
     # the law acts on the chief-frame relative state, mu_red a_T is projected on b_i
-    if p[CONFIG] != 0.0:
-        ax, ay, az = thrust_feedback(tau, rx, ry, rz, vx, vy, vz, p)
-        t1, t2 = angles(p[CONFIG], rx, ry, rz)
-        b = body_axes(p[CONFIG], t1, t2)
-        scale = reduced_mass(m1, m2) * omega * omega * l0
-        out[8] = (b[0] * ax + b[1] * ay + b[2] * az) * scale
-        out[9] = (b[3] * ax + b[4] * ay + b[5] * az) * scale
-        out[10] = (b[6] * ax + b[7] * ay + b[8] * az) * scale
-    else:
-        out[8] = 0.0
-        out[9] = 0.0
-        out[10] = 0.0
-    out[11] = lr * l0
-    out[12] = lrd * l0 * omega
-    out[13] = 1.0 if saturated else 0.0
+    scale = reduced_mass(m1, m2) * omega * omega * l0
+    for j in range(begin, count):
+        rx, ry, rz = Y[j, 0] - Y[j, 6], Y[j, 1] - Y[j, 7], Y[j, 2] - Y[j, 8]
+        vx, vy, vz = Y[j, 3] - Y[j, 9], Y[j, 4] - Y[j, 10], Y[j, 5] - Y[j, 11]
+        ax, ay, az = thrust_feedback(tau[j], rx, ry, rz, vx, vy, vz, p)
+        t1, t2 = angles(code, rx, ry, rz)
+        b = body_axes(code, t1, t2)
+        T[8, j] = (b[0] * ax + b[1] * ay + b[2] * az) * scale
+        T[9, j] = (b[3] * ax + b[4] * ay + b[5] * az) * scale
+        T[10, j] = (b[6] * ax + b[7] * ay + b[8] * az) * scale
 
 
 @njit(cache=True, error_model="numpy")
 def observe(tau, y, p, m1, m2, l0, q0, omega, out):
     """Observe every sample of ``y`` (k, 12) at times ``tau`` (k,) into ``out`` (k, channels)."""
+    T = np.empty((NCHAN, y.shape[0]))
+    observe_series(tau, y, 0, y.shape[0], p, m1, m2, l0, q0, omega, T)
     for k in range(y.shape[0]):
-        observe_sample(tau[k], y[k], p, m1, m2, l0, q0, omega, out[k])
+        for c in range(NCHAN):
+            out[k, c] = T[c, k]
 
 
 @njit(cache=True, error_model="numpy")
@@ -173,48 +251,115 @@ def block_size(samples, runs, threads, n=12, cap=64):
     return int(max(1, min(b, BLOCK_BYTES // (samples * n * 8))))
 
 
+#: statistics of :func:`integrate_observe_many` with ``summary``, in this order
+STATS = ("final", "max_abs_tail", "rms_tail")
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _summarise(T, c, count, first_tail, samples, stats, v, k):
+    """Final value, max |x| and RMS over samples ``first_tail..`` of channel ``c``,
+    skipping NaN as ``numpy.nanmax`` and ``numpy.nanmean`` do (NaN when none is left);
+    samples from ``count`` on (after the run stopped) are NaN."""
+    mx = 0.0
+    ss = 0.0
+    m = 0
+    for j in range(first_tail, count):
+        x = T[c, j]
+        if x == x:
+            mx = max(mx, abs(x))
+            ss += x * x
+            m += 1
+    stats[v, k, 0] = T[c, samples - 1] if count == samples else np.nan
+    stats[v, k, 1] = mx if m > 0 else np.nan
+    stats[v, k, 2] = math.sqrt(ss / m) if m > 0 else np.nan
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales,
-                           inertial, obs, status, t_stop, n_steps, block):
+                           inertial, rows, first, first_tail, summary, hist, stats, status,
+                           t_stop, n_steps, block, workers):
     """Integrate each run and observe its samples, in parallel over blocks of runs.
 
-    ``scales`` is ``(m1, m2, l0, q0, omega)`` (kg, kg, m, C^2, rad/s). ``obs`` (runs, channels,
-    samples) receives the channels, one contiguous series per channel; samples after a run stopped are
-    NaN. ``inertial`` says the states are inertial (converted before observing).
+    ``scales`` is ``(m1, m2, l0, q0, omega)`` (kg, kg, m, C^2, rad/s). Channel c of
+    :data:`CHANNELS` goes to output row ``rows[c]`` (-1: not kept). Run k of this call
+    is row ``first + k`` of the outputs: ``hist`` (outputs, runs, samples) receives the
+    time histories, in SI units, NaN after a run stopped; with ``summary``, ``stats``
+    (outputs, runs, 3) receives the :data:`STATS` over samples ``first_tail..`` instead,
+    and no history is kept. ``inertial`` says the states are inertial (converted
+    before observing). ``status``, ``t_stop``, ``n_steps`` are this call's (runs,).
+
     Each block of ``block`` runs is one :func:`coulomb_tether.dynamics.engine.integrate_batch`
     (runs side by side in vector lanes); every run's result is the one it gets alone, so
     the result does not depend on the number of threads or the block size.
     """
     n_samples = t_eval.size
     runs = Y0.shape[0]
-    for b in prange((runs + block - 1) // block):
-        lo = b * block
-        hi = min(runs, lo + block)
-        buf = np.empty((hi - lo, n_samples, Y0.shape[1]))
-        integrate_batch(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol, contact[lo:hi],
-                        max_steps, buf, status[lo:hi], t_stop[lo:hi], n_steps[lo:hi])
+    blocks = (runs + block - 1) // block
+    # one worker per thread, each with its own buffers, touched once per call: a fresh
+    # buffer per block would pay its page faults again every block
+    for w in prange(workers):
+        buf = np.empty((block, n_samples, Y0.shape[1]))
+        T = np.empty((NCHAN, n_samples))
         rel = np.empty(12)
-        row = np.empty(NCHAN)
-        for k in range(lo, hi):
-            s, ts = status[k], t_stop[k]
-            for j in range(n_samples):
-                if s != 0 and t_eval[j] > ts:
-                    for c in range(NCHAN):
-                        obs[k, c, j] = np.nan
-                    continue
-                if inertial:
-                    inertial_to_relative_sample(t_eval[j], buf[k - lo, j], P[k, RN], rel)
-                    observe_sample(t_eval[j], rel, P[k], scales[0], scales[1], scales[2],
-                                   scales[3], scales[4], row)
-                else:
-                    observe_sample(t_eval[j], buf[k - lo, j], P[k], scales[0], scales[1],
-                                   scales[2], scales[3], scales[4], row)
-                for c in range(NCHAN):
-                    obs[k, c, j] = row[c]
+        for b in range(w, blocks, workers):
+            lo = b * block
+            hi = min(runs, lo + block)
+            integrate_batch(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol, contact[lo:hi],
+                            max_steps, buf[:hi - lo], status[lo:hi], t_stop[lo:hi],
+                            n_steps[lo:hi])
+            _observe_block(buf, lo, hi, t_eval, P, scales, inertial, rows, first,
+                           first_tail, summary, hist, stats, status, t_stop, T, rel)
+
+
+@njit(cache=True, error_model="numpy")
+def _observe_block(buf, lo, hi, t_eval, P, scales, inertial, rows, first, first_tail,
+                   summary, hist, stats, status, t_stop, T, rel):
+    """Observe runs ``lo..hi-1``, integrated into ``buf``, into the outputs."""
+    n_samples = t_eval.size
+    for k in range(lo, hi):
+        count = n_samples
+        if status[k] != 0:          # samples after the run stopped are NaN
+            count = 0
+            while count < n_samples and t_eval[count] <= t_stop[k]:
+                count += 1
+        # the statistics need the tail alone: the rest is never observed
+        begin = min(first_tail, count) if summary else 0
+        Y = buf[k - lo]
+        if inertial:
+            for j in range(begin, count):
+                inertial_to_relative_sample(t_eval[j], Y[j], P[k, RN], rel)
+                Y[j, :] = rel
+        observe_series(t_eval, Y, begin, count, P[k], scales[0], scales[1], scales[2],
+                       scales[3], scales[4], T)
+        for c in range(NCHAN):
+            v = rows[c]
+            if v < 0:
+                continue
+            if summary:
+                _summarise(T, c, count, first_tail, n_samples, stats, v, first + k)
+            else:
+                for j in range(count):
+                    hist[v, first + k, j] = T[c, j]
+                for j in range(count, n_samples):
+                    hist[v, first + k, j] = np.nan
+
+
+def outputs(problem):
+    """The channels a run of ``problem`` reports, as ``(channel index, variable name)``.
+
+    The angles take the configuration's names; thrusts only for its thrusters; L_ref
+    and its rate are the profile's, the same for every model and run, so datasets take
+    them from the profile once.
+    """
+    a1, a2 = problem.config.angles
+    names = {"a1": a1, "a2": a2}
+    thrusters = set(problem.config.thrusters)
+    return [(i, names.get(c, c)) for i, c in enumerate(CHANNELS)
+            if (not c.startswith("F") or c in thrusters) and c not in PROFILE_CHANNELS]
 
 
 def named(problem, ch, axis=-1):
-    """Map channel arrays to the dataset's variable names (angles by configuration).
+    """Map channel arrays to the dataset's variable names (:func:`outputs`).
 
     Parameters
     ----------
@@ -224,11 +369,5 @@ def named(problem, ch, axis=-1):
     axis : int
         The channel axis.
     """
-    a1, a2 = problem.config.angles
-    names = {"a1": a1, "a2": a2}
-    thrusters = set(problem.config.thrusters)
     per_channel = np.moveaxis(ch, axis, 0)          # views, not copies
-    # L_ref and its rate are the profile's, the same for every model and run: the
-    # datasets take them from the profile once
-    return {names.get(c, c): per_channel[i] for i, c in enumerate(CHANNELS)
-            if (not c.startswith("F") or c in thrusters) and c not in PROFILE_CHANNELS}
+    return {name: per_channel[i] for i, name in outputs(problem)}
