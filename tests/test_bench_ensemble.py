@@ -20,6 +20,6 @@ def test_bench_ensemble_small(capsys):
     assert set(rate) == {"engine", "none", "summary"} and all(r > 0 for r in rate.values())
     # the API's histories are the engine's states observed run by run, bit for bit
     assert identical and "bit for bit: True" in out
-    # the compiled statistics against NumPy's on the histories (measured 1.1e-16: the
-    # RMS is summed in another order; final and max are exact)
-    assert diff <= 1e-14
+    # the compiled statistics against NumPy's on the histories (final and max exact;
+    # the RMS measured equal too, a few ulp allowed for NumPy's order of summation)
+    assert diff <= 2e-15

@@ -27,8 +27,8 @@ CHECKS = {
         (rf"unconverged: shooting {NUM}, semi-analytic {NUM}", 0),
     ],
     "bench_ensemble": [
-        # the compiled summary against NumPy on the histories (measured 1.1e-16)
-        (rf"summary vs NumPy on the histories: max rel\. diff {NUM}", 1e-14),
+        # the compiled summary against NumPy on the histories (measured 0)
+        (rf"summary vs NumPy on the histories: max rel\. diff {NUM}", 2e-15),
     ],
     "bench_reconfiguration": [
         # numba against solve_ivp on the reconfigurations (measured 6.2e-11 m)

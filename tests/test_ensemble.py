@@ -50,9 +50,10 @@ def test_summary_reduction(short, inputs):
     assert summ.dL.attrs == full.dL.attrs and set(summ.data_vars) == set(full.data_vars)
     tail = full.time >= full.time[-1] * 0.8 - 1e-6
     assert tail.sum() == 61                     # the last 20 % of 301 samples
-    # the compiled kernel observes the tail alone and reduces it per sample: the
+    # the compiled kernel observes the tail alone and reduces it sample by sample: the
     # statistics of the same bits as NumPy's on the full histories (a final value and
-    # a maximum are exact; the RMS is summed in another order, measured 2.2e-16)
+    # a maximum are exact; the RMS is summed in order, measured equal to NumPy's here,
+    # which may sum in another order: a few ulp allowed)
     for var in ("L", "dL", "psi", "theta", "Q", "q1", "q2", "cm_offset", "saturated"):
         np.testing.assert_array_equal(summ[var].sel(stat="final"), full[var].isel(time=-1))
         np.testing.assert_array_equal(summ[var].sel(stat="max_abs_tail"),

@@ -4,9 +4,11 @@
 in parallel (numba threads over runs). Runs are independent and deterministic, so the
 result does not depend on the number of threads: parallel equals serial bit for bit.
 
-Memory stays bounded: runs are integrated in chunks, and with ``reduce="summary"``
-each chunk's time histories are reduced to per-run statistics before the next chunk,
-so 1e5 runs need only one chunk of samples at a time.
+Memory stays bounded: each thread integrates one block of runs at a time into its own
+buffer and observes it there, in compiled code, writing the channels straight into the
+arrays the dataset holds. With ``reduce="summary"`` only the tail of each run is
+observed and reduced to per-run statistics in the kernel, so no history is ever held
+and 1e5 runs need a few blocks of samples in all.
 
 Failure policy: a run that collides, becomes non-finite or fails to integrate does not
 stop the ensemble; its ``status`` and ``message`` record what happened and when, and
@@ -98,11 +100,12 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
     reduce : {"none", "summary"}
         ``"none"``: every run's time histories (dimensions ``run``, ``time``).
         ``"summary"``: per-run statistics only (``stat`` = final value, max |x| and RMS
-        over the last ``tail`` fraction of the run), bounded memory for any N.
+        over the last ``tail`` fraction of the run, skipping the NaN samples after a
+        run stopped; NaN when none is left), bounded memory for any N.
     tail : float
         Fraction of the run used by the tail statistics (0 < tail <= 1).
     chunk : int
-        Runs integrated together; bounds the memory of the samples in flight.
+        Runs per call of the compiled kernel: ``progress`` is called after each.
     threads : int, optional
         numba threads (default: numba's default, all cores).
     max_bytes : int
