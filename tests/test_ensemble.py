@@ -42,6 +42,21 @@ def test_ensemble_member_equals_single_run(short, inputs):
     assert ens.L.dims == ("run", "time") and ens.L.attrs["units"] == "m"
 
 
+def test_inertial_ensemble_member_equals_single_run(short, inputs):
+    # the kernel converts the inertial samples in place before observing them; a
+    # single run converts them in NumPy first (simulation.propagate): the same bits
+    scn = short.replace({"simulation.dynamics": "inertial"})
+    few = {key: v[:3] for key, v in inputs.items()}
+    ens = simulate_ensemble(scn, few, threads=2, chunk=2)
+    summ = simulate_ensemble(scn, few, reduce="summary")
+    for k in (0, 2):
+        one = simulate(scn.replace({key: float(v[k]) for key, v in few.items()}),
+                       model="nonlinear")
+        for var in ("L", "dL", "psi", "theta", "Q", "cm_offset"):
+            np.testing.assert_array_equal(ens[var].values[k], one[var].values, err_msg=var)
+        np.testing.assert_array_equal(summ.L.values[k, 0], one.L.values[-1])
+
+
 def test_summary_reduction(short, inputs):
     full = simulate_ensemble(short, inputs)
     summ = simulate_ensemble(short, inputs, reduce="summary", tail=0.2)

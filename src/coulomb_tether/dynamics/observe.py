@@ -60,6 +60,17 @@ def atan2(y, x):
     an ensemble's observation; this one is selects and arithmetic, so the
     observation loops compile to vector instructions. Cephes' argument reduction
     (to |t| <= 0.66 through pi/4 or pi/2) with a single division for it.
+
+    Parameters
+    ----------
+    y, x : float
+        The two components, any one unit, below 1e307 in magnitude (the reduction
+        scales ``x`` by 2.4).
+
+    Returns
+    -------
+    float, rad
+        The angle of (x, y); ``atan2(0, 0) = 0`` (and 0, not pi, for ``x = -0.0``).
     """
     ax = abs(x)
     ay = abs(y)
