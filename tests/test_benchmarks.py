@@ -35,6 +35,10 @@ CHECKS = {
         # a maximum is exact: the sweep's max |dL| is the ensemble's own (measured 0)
         (rf"max \|sweep max\|dL\| - ensemble max_abs_tail\| {NUM} m", 0),
     ],
+    "bench_ensemble": [
+        # the compiled summary against NumPy on the histories (measured 0)
+        (rf"summary vs NumPy on the histories: max rel\. diff {NUM}", 2e-15),
+    ],
     "bench_reconfiguration": [
         # numba against solve_ivp on the reconfigurations (measured 6.2e-11 m)
         (rf"max \|dL numba - dL scipy\| over the reconfigurations {NUM} m", 1e-9),
