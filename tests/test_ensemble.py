@@ -201,3 +201,33 @@ def test_freespace_scenarios_are_refused():
     assert info.value.key == "configuration"
     with pytest.raises(ScenarioError, match="^configuration"):
         simulate("freespace-equal-mass")
+
+
+def test_vectorised_screen_agrees_with_the_run_by_run_check():
+    """``initial_checker(...).all_pass`` is True exactly when every run passes ``check``:
+    in range, at each bound (open and closed), NaN, contact and dL above L0."""
+    from coulomb_tether.scenario import initial_checker
+
+    from coulomb_tether import load_scenario
+
+    check = initial_checker(load_scenario("radial-regulation"))
+    cases = [
+        {"dL": np.array([0.0, 0.5, -1.0]), "psi": np.array([0.0, 0.1, -0.1])},
+        {"dL": np.array([0.0, -24.0])},                    # the craft would touch
+        {"dL": np.array([0.0, 25.0])},                     # dL = L0: allowed
+        {"dL": np.array([0.0, 25.000001])},                # beyond L0
+        {"psi": np.array([0.0, np.nan])},
+        {"psi": np.array([np.pi / 2, 0.0])},               # at the angle bound
+        {"psi": np.array([np.nextafter(np.pi / 2, 4), 0.0])},
+        {"theta_rate": np.array([0.0, 1e300])},
+    ]
+    for arrays in cases:
+        def each_passes():
+            try:
+                for i in range(2):
+                    check({k: float(v[i]) for k, v in arrays.items()})
+            except ScenarioError:
+                return False
+            return True
+
+        assert check.all_pass(arrays) == each_passes(), arrays

@@ -77,6 +77,8 @@ def _check_runs(scenario, arrays, n):
     from .scenario import initial_checker
 
     check = initial_checker(scenario)
+    if check.all_pass(arrays):
+        return
     columns = {key: values.tolist() for key, values in arrays.items()}
     for i in range(n):
         try:

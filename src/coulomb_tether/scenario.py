@@ -23,6 +23,8 @@ from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from . import constants
 from .errors import ScenarioError
 from .fields import MISSING as _MISSING
@@ -450,7 +452,10 @@ def initial_checker(scenario):
     callable
         ``check(values)``: ``values`` maps [initial] keys to numbers (unset keys keep
         the template's); returns the resolved [initial] table or raises
-        :class:`~coulomb_tether.errors.ScenarioError`.
+        :class:`~coulomb_tether.errors.ScenarioError`. Its attribute
+        ``check.all_pass(arrays)`` screens many runs at once (``arrays`` maps [initial]
+        keys to float arrays): True only when ``check`` would accept every run, so a
+        caller runs ``check`` run by run, for its message, only when it is False.
     """
     data = scenario.to_dict()
     spec = _tables_for(data["configuration"])[0]["initial"]
@@ -463,6 +468,23 @@ def initial_checker(scenario):
         _check_initial(data)
         return data["initial"]
 
+    def all_pass(arrays):
+        # the same comparisons as Field.contains and _check_initial, on whole arrays
+        # (NaN fails every one of them, as it does one run at a time)
+        if any(key not in spec for key in arrays):
+            return False
+        for key, values in arrays.items():
+            field = spec[key]
+            above = values > field.lo if field.bounds[0] == "(" else values >= field.lo
+            below = values < field.hi if field.bounds[1] == ")" else values <= field.hi
+            if not np.all(above & below):
+                return False
+        r1, r2 = data["craft"]["radius"]
+        l0 = data["reference"]["L0"]
+        dL = arrays.get("dL", np.array([base["dL"]]))
+        return bool(np.all(l0 + dL > r1 + r2) and np.all(dL <= l0))
+
+    check.all_pass = all_pass
     return check
 
 
