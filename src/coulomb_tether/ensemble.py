@@ -184,15 +184,11 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
         for start in range(0, n, chunk):
             stop = min(start + chunk, n)
             k = stop - start
-            Y0 = np.empty((k, 12))
-            # Python floats, not NumPy scalars: the same bits, at half the cost per run
-            columns = {key: arr[start:stop].tolist() for key, arr in arrays.items()}
-            values = dict(base)
-            for i in range(k):
-                for key, column in columns.items():
-                    values[key] = column[i]
-                Y0[i] = initial_offsets(problem.config, values, problem.l0, problem.omega,
-                                        m1, m2)
+            # all runs of the chunk at once: row i is exactly run i's single-run state
+            values = {**base, **{key: arr[start:stop] for key, arr in arrays.items()}}
+            Y0 = np.ascontiguousarray(np.broadcast_to(
+                initial_offsets(problem.config, values, problem.l0, problem.omega, m1, m2),
+                (k, 12)))
             if dynamics == "inertial":
                 Y0 = to_inertial(0.0, Y0, problem.rn)
             P = np.broadcast_to(problem.p, (k, problem.p.size)).copy()

@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit
 
 from .. import constants
-from .base import initial_fields_for, linear_model_of
+from .base import initial_fields_for, linear_model_of, stack
 
 name = "along-track"
 angles = ("psi", "phi")            #: kinematic angles (a1, a2) of q = (L, a1, a2)
@@ -179,15 +179,16 @@ def dcm(psi, phi):
 def unit_vector_derivatives(psi, phi):
     """The tether direction b2 = r / L in Hill components and its partials.
 
-    Returns ``u, u_psi, u_phi, u_psipsi, u_psiphi, u_phiphi`` (arrays (3,)).
+    Returns ``u, u_psi, u_phi, u_psipsi, u_psiphi, u_phiphi`` (arrays (..., 3)
+    for angles of shape (...)).
     """
-    cp, sp, cf, sf = math.cos(psi), math.sin(psi), math.cos(phi), math.sin(phi)
-    u = np.array([-sp * cf, cp * cf, sf])
-    ua = np.array([-cp * cf, -sp * cf, 0.0])
-    ub = np.array([sp * sf, -cp * sf, cf])
-    uaa = np.array([sp * cf, -cp * cf, 0.0])
-    uab = np.array([cp * sf, sp * sf, 0.0])
-    ubb = np.array([sp * cf, -cp * cf, -sf])
+    cp, sp, cf, sf = np.cos(psi), np.sin(psi), np.cos(phi), np.sin(phi)
+    u = stack(-sp * cf, cp * cf, sf)
+    ua = stack(-cp * cf, -sp * cf, 0.0)
+    ub = stack(sp * sf, -cp * sf, cf)
+    uaa = stack(sp * cf, -cp * cf, 0.0)
+    uab = stack(cp * sf, sp * sf, 0.0)
+    ubb = stack(sp * cf, -cp * cf, -sf)
     return u, ua, ub, uaa, uab, ubb
 
 

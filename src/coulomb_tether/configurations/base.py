@@ -130,18 +130,32 @@ def second_derivative_from_cartesian(config, q, qdot, rddot):
     return np.linalg.solve(J, rddot - Jdot_qdot)
 
 
+def stack(x, y, z):
+    """Hill components ``(x, y, z)`` (numbers or arrays of one shape ``s``) as one
+    array of shape ``s + (3,)``: how the configurations build their unit vectors for
+    one run or many at once."""
+    return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
+
+
 def cartesian_from_spherical(config, q, qdot):
     """Relative position and velocity from (L, a1, a2) and their rates.
 
+    Parameters
+    ----------
+    q, qdot : numpy.ndarray (..., 3)
+        ``(L, a1, a2)`` and their rates, for one run (3,) or many (n, 3).
+
     Returns
     -------
-    r, rdot : numpy.ndarray (3,)
+    r, rdot : numpy.ndarray (..., 3)
         Hill-frame components, same length/time units as the input.
     """
-    L, a1, a2 = q
+    q, qdot = np.asarray(q), np.asarray(qdot)
+    L, a1, a2 = (q[..., i] for i in range(3))
     u, ua, ub, *_ = config.unit_vector_derivatives(a1, a2)
+    L, Ld, a1d, a2d = (v[..., None] for v in (L, qdot[..., 0], qdot[..., 1], qdot[..., 2]))
     r = L * u
-    rdot = qdot[0] * u + L * (ua * qdot[1] + ub * qdot[2])
+    rdot = Ld * u + L * (ua * a1d + ub * a2d)
     return r, rdot
 
 

@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit
 
 from .. import constants
-from .base import charge_unit, initial_fields_for, linear_model_of
+from .base import charge_unit, initial_fields_for, linear_model_of, stack
 
 name = "orbit-normal"
 angles = ("theta", "phi")          #: kinematic angles (a1, a2) of q = (L, a1, a2)
@@ -168,15 +168,16 @@ def dcm(theta, phi):
 def unit_vector_derivatives(theta, phi):
     """The tether direction b3 = r / L in Hill components and its partials.
 
-    Returns ``u, u_theta, u_phi, u_thetatheta, u_thetaphi, u_phiphi`` (arrays (3,)).
+    Returns ``u, u_theta, u_phi, u_thetatheta, u_thetaphi, u_phiphi`` (arrays (..., 3)
+    for angles of shape (...)).
     """
-    ct, st, cf, sf = math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
-    u = np.array([st * cf, -sf, ct * cf])
-    ua = np.array([ct * cf, 0.0, -st * cf])
-    ub = np.array([-st * sf, -cf, -ct * sf])
-    uaa = np.array([-st * cf, 0.0, -ct * cf])
-    uab = np.array([-ct * sf, 0.0, st * sf])
-    ubb = np.array([-st * cf, sf, -ct * cf])
+    ct, st, cf, sf = np.cos(theta), np.sin(theta), np.cos(phi), np.sin(phi)
+    u = stack(st * cf, -sf, ct * cf)
+    ua = stack(ct * cf, 0.0, -st * cf)
+    ub = stack(-st * sf, -cf, -ct * sf)
+    uaa = stack(-st * cf, 0.0, -ct * cf)
+    uab = stack(-ct * sf, 0.0, st * sf)
+    ubb = stack(-st * cf, sf, -ct * cf)
     return u, ua, ub, uaa, uab, ubb
 
 

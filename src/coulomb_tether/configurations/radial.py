@@ -14,7 +14,7 @@ from decimal import Decimal, localcontext
 import numpy as np
 
 from .. import constants
-from .base import charge_unit, initial_fields_for, linear_model_of
+from .base import charge_unit, initial_fields_for, linear_model_of, stack
 
 name = "radial"
 angles = ("psi", "theta")          #: (coupled, decoupled) angle names
@@ -170,15 +170,16 @@ def dcm(psi, theta):
 def unit_vector_derivatives(psi, theta):
     """The tether direction b1 = r / L in Hill components and its partials.
 
-    Returns ``u, u_psi, u_theta, u_psipsi, u_psitheta, u_thetatheta`` (arrays (3,)).
+    Returns ``u, u_psi, u_theta, u_psipsi, u_psitheta, u_thetatheta`` (arrays (..., 3)
+    for angles of shape (...)).
     """
-    cp, sp, ct, st = math.cos(psi), math.sin(psi), math.cos(theta), math.sin(theta)
-    u = np.array([ct * cp, ct * sp, -st])
-    ua = np.array([-ct * sp, ct * cp, 0.0])
-    ub = np.array([-st * cp, -st * sp, -ct])
-    uaa = np.array([-ct * cp, -ct * sp, 0.0])
-    uab = np.array([st * sp, -st * cp, 0.0])
-    ubb = np.array([-ct * cp, -ct * sp, st])
+    cp, sp, ct, st = np.cos(psi), np.sin(psi), np.cos(theta), np.sin(theta)
+    u = stack(ct * cp, ct * sp, -st)
+    ua = stack(-ct * sp, ct * cp, 0.0)
+    ub = stack(-st * cp, -st * sp, -ct)
+    uaa = stack(-ct * cp, -ct * sp, 0.0)
+    uab = stack(st * sp, -st * cp, 0.0)
+    ubb = stack(-ct * cp, -ct * sp, st)
     return u, ua, ub, uaa, uab, ubb
 
 

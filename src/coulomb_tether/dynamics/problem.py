@@ -121,20 +121,30 @@ def static_charge(scenario):
 
 
 def initial_offsets(config, initial, l0, omega, m1, m2):
-    """Initial relative-form state (12,) from the scenario's [initial] deviations.
+    """Initial relative-form state from the scenario's [initial] deviations.
 
     Both craft are placed about the chief (centre of mass at the chief, at rest in the
     Hill frame); the relative vector follows the exact kinematics of ``config``.
+
+    Parameters
+    ----------
+    initial : mapping
+        The [initial] keys, each a number (one run: the state has shape (12,)) or an
+        array (n,) (n runs of an ensemble: shape (n, 12), each row exactly the state
+        of that run alone).
     """
     a1, a2 = config.angles
-    q = np.array([l0 + initial["dL"], initial[a1], initial[a2]]) / np.array([l0, 1, 1])
-    qdot = np.array([initial["dL_rate"] / l0, initial[f"{a1}_rate"],
-                     initial[f"{a2}_rate"]]) / omega
+    col = [np.asarray(initial[k], dtype=float) for k in
+           ("dL", a1, a2, "dL_rate", f"{a1}_rate", f"{a2}_rate")]
+    shape = np.broadcast_shapes(*(c.shape for c in col))
+    dL, x1, x2, dLr, x1r, x2r = np.broadcast_arrays(*col)
+    q = np.stack([(l0 + dL) / l0, x1, x2], axis=-1)
+    qdot = np.stack([dLr / l0, x1r, x2r], axis=-1) / omega
     r, rdot = cartesian_from_spherical(config, q, qdot)
     M = m1 + m2
-    y0 = np.empty(12)
-    y0[0:3], y0[3:6] = m2 / M * r, m2 / M * rdot
-    y0[6:9], y0[9:12] = -m1 / M * r, -m1 / M * rdot
+    y0 = np.empty(shape + (12,))
+    y0[..., 0:3], y0[..., 3:6] = m2 / M * r, m2 / M * rdot
+    y0[..., 6:9], y0[..., 9:12] = -m1 / M * r, -m1 / M * rdot
     return y0
 
 
