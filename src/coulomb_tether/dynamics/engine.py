@@ -1,10 +1,15 @@
-"""The propagation engine: an adaptive Dormand-Prince 8(5,3) integrator compiled with numba.
+"""The propagation engine: Verner's 9(8) Runge-Kutta pair, adaptive, compiled with numba.
 
-The method is Hairer's DOP853 with its 7th-order dense output, the same scheme
-``scipy.integrate.solve_ivp(method="DOP853")`` implements; the Butcher tableau is read
-from SciPy at import (not copied), so both integrate with identical coefficients and
-step-size control. Here the whole loop (stages, error control, dense sampling, event
-checks) runs compiled, without a Python call per stage.
+The method is Verner's "most efficient" 9(8) pair (:mod:`.tableaus`, checked against
+the order conditions in ``tests/test_tableau_verner.py``): 16 stages per step, a
+9th-order solution whose error is estimated by the embedded 8th-order one, and an
+8th-order continuous extension (4 more stages, only in steps that hold a sample or
+a contact) for the samples between steps. Step-size control as in Hairer, Norsett
+and Wanner (II.4): mixed per-component tolerance, RMS norm, safety factor 0.9. The
+whole loop (stages, error control, dense sampling, event checks) runs compiled,
+without a Python call per stage. Against DOP853 (the method of SciPy's solve_ivp,
+which this engine ran before) it needs fewer evaluations of the right-hand side per
+unit of accuracy below about 1e-12 (``benchmarks/README.md``).
 
 The right-hand side is selected by an integer model code
 (:func:`coulomb_tether.dynamics.equations.rhs`).
@@ -30,42 +35,17 @@ from numba import njit, prange
 
 from .equations import LANES, lean, rhs, rhs_relative_lanes
 from .layout import NLEAN
+from .tableaus import N_STAGES, N_STAGES_DENSE, verner98
 
-
-def _load_tableau():
-    """SciPy's DOP853 tableau, read from its own module file.
-
-    Loading the file directly (it needs only numpy) avoids importing all of
-    ``scipy.integrate`` at start-up, which would dominate the cold-start time of
-    ``ctether simulate`` once the compiled engine is cached.
-    """
-    import importlib.util
-    import pathlib
-
-    import scipy
-
-    path = pathlib.Path(scipy.__file__).parent / "integrate" / "_ivp" / "dop853_coefficients.py"
-    spec = importlib.util.spec_from_file_location("_ct_dop853_coefficients", path)
-    if spec is None or not path.exists():  # unusual layout: fall back to the import
-        from scipy.integrate._ivp import dop853_coefficients
-        return dop853_coefficients
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-_dop = _load_tableau()
 
 STATUS = {0: "finished", 1: "collision", 2: "non-finite state",
           3: "step size became too small", 4: "too many steps"}
 
-_NS = _dop.N_STAGES                     # 12
-A = np.ascontiguousarray(_dop.A, dtype=np.float64)     # (16, 16), extra stages included
-B = np.ascontiguousarray(_dop.B, dtype=np.float64)     # (12,)
-C = np.ascontiguousarray(_dop.C, dtype=np.float64)     # (16,)
-E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)   # (13,)
-E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)   # (13,)
-D = np.ascontiguousarray(_dop.D, dtype=np.float64)     # (4, 16)
+A, C, B, E, P = verner98()
+_NS = N_STAGES                  # 16: stage 16 is f(t + h, y_new) (row 16 of A is B)
+_ND = N_STAGES_DENSE            # 21: stages 17..20 complete the interpolant
+#: exponent of the step-size update: the error estimate is of 8th order, O(h^9)
+_EXPONENT = 1.0 / 9.0
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
@@ -74,8 +54,9 @@ def _terms(rows):
     """The nonzero (column, weight) pairs of each row of a tableau, in column order,
     padded with zero-weight terms to a multiple of 4 (the engine sums four per pass)."""
     rows = np.atleast_2d(rows)
-    J = np.zeros((rows.shape[0], 16), np.uint8)
-    V = np.zeros((rows.shape[0], 16))
+    width = -(-max(np.count_nonzero(r) for r in rows) // 4) * 4
+    J = np.zeros((rows.shape[0], max(width, 4)), np.uint8)
+    V = np.zeros((rows.shape[0], max(width, 4)))
     N = np.zeros(rows.shape[0], np.int64)
     for r, row in enumerate(rows):
         nz = np.flatnonzero(row)
@@ -84,12 +65,19 @@ def _terms(rows):
     return J, V, N
 
 
-#: stage sums (rows of A; row 12 is the solution, B), the error estimates (E5, E3) and
-#: the dense output (D) as nonzero terms: a third of DOP853's coefficients are zero
+#: stage sums (rows of A; row 16 is the solution), the error estimate (b_hat - b) and
+#: the interpolant as nonzero terms: more than half of the coefficients are zero
 A_J, A_V, A_N = _terms(np.tril(A, -1))
-E5_J, E5_V, E5_N = _terms(np.concatenate([E5, np.zeros(16 - E5.size)]))
-E3_J, E3_V, E3_N = _terms(np.concatenate([E3, np.zeros(16 - E3.size)]))
-D_J, D_V, D_N = _terms(D)
+E_J, E_V, E_N = _terms(np.concatenate([E, np.zeros(_ND - E.size)]))
+# The interpolant y(theta) = y0 + h sum_i b_i(theta) k_i, with sum_i b_i(theta) = theta,
+# is evaluated as y0 + theta h k_0 + h sum_{i>0} b_i(theta) (k_i - k_0): its weights
+# reach 6,500 and cancel to O(1), which on the k_i themselves would cost 1e-12 of h k
+# in rounding; on the differences, O(h k') instead. P[i>0, 0] is 0: rows theta^2..8.
+assert not P[1:, 0].any() and P[0, 0] == 1.0
+PD_J, PD_V, PD_N = _terms(np.concatenate([np.zeros((1, P.shape[1] - 1)), P[1:, 1:]]).T)
+#: the stages the interpolant's differences use
+_PD_STAGES = np.flatnonzero(P[1:, 1:].any(axis=1)).astype(np.int64) + 1
+_DEG = P.shape[1]               # 8: the interpolant's degree in theta
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -144,17 +132,12 @@ def _combine(out, off, K, m, J, V, N, row):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _interpolate(G, n, x, i):
-    """Component i of DOP853's dense output (Hairer's CONTD8) at fraction ``x`` of the
-    step, from one lane's coefficients ``G`` (7 rows, then y_old)."""
-    x1 = 1.0 - x
-    acc = G[6 * n + i] * x
-    acc = (acc + G[5 * n + i]) * x1
-    acc = (acc + G[4 * n + i]) * x
-    acc = (acc + G[3 * n + i]) * x1
-    acc = (acc + G[2 * n + i]) * x
-    acc = (acc + G[n + i]) * x1
-    acc = (acc + G[i]) * x
-    return acc + G[7 * n + i]
+    """Component i of the 8th-order interpolant at fraction ``x`` of the step, from one
+    lane's coefficients ``G``: rows of theta^1..theta^8 (Horner), then y_old."""
+    acc = G[(_DEG - 1) * n + i]
+    for q in range(_DEG - 2, -1, -1):
+        acc = acc * x + G[q * n + i]
+    return acc * x + G[_DEG * n + i]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -205,7 +188,7 @@ def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS,
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h1 = (0.01 / max(d1, d2)) ** _EXPONENT
     h[l] = min(100 * h0, h1, t_end - t0)
     if not (np.isfinite(d0) and np.isfinite(d1) and np.isfinite(d2)):
         h[l] = np.nan           # a non-finite y0 or f(t0, y0): the run stops (status 2)
@@ -258,19 +241,18 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     YN = np.zeros(m)
     YT = np.zeros(m)
     H = np.zeros(m)
-    E5v = np.zeros(m)
-    E3v = np.zeros(m)
-    K = np.zeros(16 * m)
-    F = np.zeros(7 * m)
+    EV = np.zeros(m)
+    K = np.zeros(_ND * m)
+    KD = np.zeros(_ND * m)      # k_i - k_0 for the interpolant (row 0 stays 0)
+    F = np.zeros(_DEG * m)
     PL = np.zeros(NLEAN * S)
     ys = np.empty(n)
     dys = np.empty(n)
-    G = np.empty(8 * n)
+    G = np.empty((_DEG + 1) * n)
     TS = np.zeros(S)
     t = np.zeros(S)
     h = np.zeros(S)
-    err5 = np.empty(S)
-    err3 = np.empty(S)
+    err2 = np.empty(S)
     err = np.empty(S)
     run = np.zeros(S, np.int64)
     steps = np.zeros(S, np.int64)
@@ -327,14 +309,15 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
         for i in range(n):
             for l in range(S):
                 H[i * S + l] = h[l]
-        # Stages 1..15 of every lane at once, from one site in the code (each inlined
+        # Stages 1..20 of every lane at once, from one site in the code (each inlined
         # copy would add reference counting that numba cannot prune in a function this
-        # size). Stage 12 (A[12] = B, c = 1) is the new solution; after it, the error
-        # test, and stages 13..15 (dense output) only when a lane samples in this step.
-        # Lanes without a run repeat harmless arithmetic on their last state.
+        # size). Stage 16 (A[16] = B, c = 1) is the new solution and f there, the next
+        # step's stage 0; after it, the error test, and stages 17..20 (the interpolant)
+        # only when a lane samples in this step. Lanes without a run repeat harmless
+        # arithmetic on their last state.
         need_dense = False
         s = 1
-        while s < 16:
+        while s < _ND:
             _combine(YT, 0, K, m, A_J, A_V, A_N, s)
             for k in range(m):
                 YT[k] = Y[k] + H[k] * YT[k]
@@ -350,34 +333,27 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                 for k in range(m):
                     YN[k] = YT[k]
                 # error estimate of every lane
-                _combine(E5v, 0, K, m, E5_J, E5_V, E5_N, 0)
-                _combine(E3v, 0, K, m, E3_J, E3_V, E3_N, 0)
+                _combine(EV, 0, K, m, E_J, E_V, E_N, 0)
                 for k in range(m):
                     sc = atol + max(abs(Y[k]), abs(YN[k])) * rtol
-                    E5v[k] = (E5v[k] / sc) ** 2
-                    E3v[k] = (E3v[k] / sc) ** 2
+                    EV[k] = (H[k] * EV[k] / sc) ** 2
                 for l in range(S):
-                    err5[l] = 0.0
-                    err3[l] = 0.0
+                    err2[l] = 0.0
                 for i in range(n):
                     for l in range(S):
-                        err5[l] += E5v[i * S + l]
-                        err3[l] += E3v[i * S + l]
+                        err2[l] += EV[i * S + l]
                 # accept or reject, lane by lane
                 for l in range(S):
                     accept[l] = False
                     if not active[l]:
                         continue
-                    if err5[l] == 0.0 and err3[l] == 0.0:
-                        e = 0.0
-                    else:
-                        e = abs(h[l]) * err5[l] / np.sqrt((err5[l] + 0.01 * err3[l]) * n)
+                    e = np.sqrt(err2[l] / n)       # RMS of h (b_hat - b) k / scale
                     finite = np.isfinite(e)
                     if not finite:
                         e = 1e300
                     err[l] = e
                     if e >= 1.0:
-                        h[l] *= max(MIN_FACTOR, SAFETY * e ** (-1.0 / 8.0))
+                        h[l] *= max(MIN_FACTOR, SAFETY * e ** -_EXPONENT)
                         rejected[l] = 1 if finite else 2
                         continue
                     steps[l] += 1
@@ -408,15 +384,17 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                     break
             s += 1
         if need_dense:
-            # coefficients of the 7th-order interpolant
+            # coefficients of the 8th-order interpolant: theta^1 is h k_0, theta^2..8
+            # sums of the differences k_i - k_0 (see PD_V)
+            for st in _PD_STAGES:
+                o = st * m
+                for k in range(m):
+                    KD[o + k] = K[o + k] - K[k]
             for k in range(m):
-                dy = YN[k] - Y[k]
-                F[k] = dy
-                F[m + k] = H[k] * K[k] - dy
-                F[2 * m + k] = 2.0 * dy - H[k] * (K[_NS * m + k] + K[k])
-            for q in range(4):
-                fb = (3 + q) * m
-                _combine(F, fb, K, m, D_J, D_V, D_N, q)
+                F[k] = H[k] * K[k]
+            for q in range(_DEG - 1):
+                fb = (1 + q) * m
+                _combine(F, fb, KD, m, PD_J, PD_V, PD_N, q)
                 for k in range(m):
                     F[fb + k] *= H[k]
         # accepted lanes: collision, samples, advance
@@ -427,12 +405,12 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
             t_new = t[l] + h[l]
             t_lim = t_new
             if need_dense:
-                # lane l's interpolant, contiguous: 7 coefficient rows, then y_old
-                for q in range(7):
+                # lane l's interpolant, contiguous: 8 coefficient rows, then y_old
+                for q in range(_DEG):
                     for i in range(n):
                         G[q * n + i] = F[q * m + i * S + l]
                 for i in range(n):
-                    G[7 * n + i] = Y[i * S + l]
+                    G[_DEG * n + i] = Y[i * S + l]
             hit = collisions and contact[r] > 0.0 and _distance(
                 YN[l], YN[S + l], YN[2 * S + l], YN[6 * S + l], YN[7 * S + l],
                 YN[8 * S + l]) < contact[r]
@@ -469,7 +447,7 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                 if e == 0.0:
                     factor = MAX_FACTOR
                 else:
-                    factor = min(MAX_FACTOR, SAFETY * e ** (-1.0 / 8.0))
+                    factor = min(MAX_FACTOR, SAFETY * e ** -_EXPONENT)
                 if rejected[l]:
                     factor = min(1.0, factor)
                 rejected[l] = 0
