@@ -41,7 +41,7 @@ from .tableaus import N_STAGES, N_STAGES_DENSE, verner98
 STATUS = {0: "finished", 1: "collision", 2: "non-finite state",
           3: "step size became too small", 4: "too many steps"}
 
-A, C, B, E, P = verner98()
+A, C, B, E, Q = verner98()
 _NS = N_STAGES                  # 16: stage 16 is f(t + h, y_new) (row 16 of A is B)
 _ND = N_STAGES_DENSE            # 21: stages 17..20 complete the interpolant
 #: exponent of the step-size update: the error estimate is of 8th order, O(h^9)
@@ -69,15 +69,10 @@ def _terms(rows):
 #: the interpolant as nonzero terms: more than half of the coefficients are zero
 A_J, A_V, A_N = _terms(np.tril(A, -1))
 E_J, E_V, E_N = _terms(np.concatenate([E, np.zeros(_ND - E.size)]))
-# The interpolant y(theta) = y0 + h sum_i b_i(theta) k_i, with sum_i b_i(theta) = theta,
-# is evaluated as y0 + theta h k_0 + h sum_{i>0} b_i(theta) (k_i - k_0): its weights
-# reach 6,500 and cancel to O(1), which on the k_i themselves would cost 1e-12 of h k
-# in rounding; on the differences, O(h k') instead. P[i>0, 0] is 0: rows theta^2..8.
-assert not P[1:, 0].any() and P[0, 0] == 1.0
-PD_J, PD_V, PD_N = _terms(np.concatenate([np.zeros((1, P.shape[1] - 1)), P[1:, 1:]]).T)
-#: the stages the interpolant's differences use
-_PD_STAGES = np.flatnonzero(P[1:, 1:].any(axis=1)).astype(np.int64) + 1
-_DEG = P.shape[1]               # 8: the interpolant's degree in theta
+#: the interpolant y(theta) = y0 + h sum_i b_i(theta) k_i with b_i in the Chebyshev basis
+#: (see verner98): row j of Q_* sums the coefficients of T_j(2 theta - 1)
+Q_J, Q_V, Q_N = _terms(Q.T)
+_NQ = Q.shape[1]                # 9: T_0..T_8, the interpolant is of degree 8 in theta
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -133,11 +128,14 @@ def _combine(out, off, K, m, J, V, N, row):
 @njit(cache=True, inline="always", error_model="numpy")
 def _interpolate(G, n, x, i):
     """Component i of the 8th-order interpolant at fraction ``x`` of the step, from one
-    lane's coefficients ``G``: rows of theta^1..theta^8 (Horner), then y_old."""
-    acc = G[(_DEG - 1) * n + i]
-    for q in range(_DEG - 2, -1, -1):
-        acc = acc * x + G[q * n + i]
-    return acc * x + G[_DEG * n + i]
+    lane's coefficients ``G``: the rows of T_0..T_8 (summed by Clenshaw's recurrence,
+    stable for the Chebyshev basis), then y_old."""
+    u = 2.0 * x - 1.0
+    b1 = 0.0
+    b2 = 0.0
+    for q in range(_NQ - 1, 0, -1):
+        b1, b2 = G[q * n + i] + 2.0 * u * b1 - b2, b1
+    return G[_NQ * n + i] + (G[i] + u * b1 - b2)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -243,12 +241,11 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     H = np.zeros(m)
     EV = np.zeros(m)
     K = np.zeros(_ND * m)
-    KD = np.zeros(_ND * m)      # k_i - k_0 for the interpolant (row 0 stays 0)
-    F = np.zeros(_DEG * m)
+    F = np.zeros(_NQ * m)
     PL = np.zeros(NLEAN * S)
     ys = np.empty(n)
     dys = np.empty(n)
-    G = np.empty((_DEG + 1) * n)
+    G = np.empty((_NQ + 1) * n)
     TS = np.zeros(S)
     t = np.zeros(S)
     h = np.zeros(S)
@@ -384,17 +381,10 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                     break
             s += 1
         if need_dense:
-            # coefficients of the 8th-order interpolant: theta^1 is h k_0, theta^2..8
-            # sums of the differences k_i - k_0 (see PD_V)
-            for st in _PD_STAGES:
-                o = st * m
-                for k in range(m):
-                    KD[o + k] = K[o + k] - K[k]
-            for k in range(m):
-                F[k] = H[k] * K[k]
-            for q in range(_DEG - 1):
-                fb = (1 + q) * m
-                _combine(F, fb, KD, m, PD_J, PD_V, PD_N, q)
+            # Chebyshev coefficients of the 8th-order interpolant
+            for q in range(_NQ):
+                fb = q * m
+                _combine(F, fb, K, m, Q_J, Q_V, Q_N, q)
                 for k in range(m):
                     F[fb + k] *= H[k]
         # accepted lanes: collision, samples, advance
@@ -405,12 +395,12 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
             t_new = t[l] + h[l]
             t_lim = t_new
             if need_dense:
-                # lane l's interpolant, contiguous: 8 coefficient rows, then y_old
-                for q in range(_DEG):
+                # lane l's interpolant, contiguous: 9 coefficient rows, then y_old
+                for q in range(_NQ):
                     for i in range(n):
                         G[q * n + i] = F[q * m + i * S + l]
                 for i in range(n):
-                    G[_DEG * n + i] = Y[i * S + l]
+                    G[_NQ * n + i] = Y[i * S + l]
             hit = collisions and contact[r] > 0.0 and _distance(
                 YN[l], YN[S + l], YN[2 * S + l], YN[6 * S + l], YN[7 * S + l],
                 YN[8 * S + l]) < contact[r]

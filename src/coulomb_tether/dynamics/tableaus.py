@@ -365,8 +365,30 @@ P = {
     ),
 }
 
+def _power_to_chebyshev(coefficients):
+    """Chebyshev coefficients, in x = 2 theta - 1, of ``sum_j coefficients[j] theta^(j+1)``.
+
+    Exact: Fractions in, Fractions out (theta T_k = T_k / 2 + (T_{k+1} + T_{|k-1|}) / 4).
+    """
+    from fractions import Fraction
+
+    degree = len(coefficients)
+    series = [Fraction(0)] * (degree + 1)
+    power = [Fraction(1)] + [Fraction(0)] * degree        # theta^0 = T_0
+    for c in coefficients:
+        nxt = [Fraction(0)] * (degree + 1)
+        for k, v in enumerate(power):
+            if v:
+                nxt[k] += v / 2
+                nxt[k + 1] += v / 4
+                nxt[abs(k - 1)] += v / 4
+        power = nxt
+        series = [a + c * b for a, b in zip(series, power)]
+    return series
+
+
 def verner98():
-    """The tableau as float64 arrays ``(A, C, B, E, P)``.
+    """The tableau as float64 arrays ``(A, C, B, E, Q)``.
 
     Returns
     -------
@@ -374,8 +396,14 @@ def verner98():
     C : (21,) nodes
     B : (16,) solution weights
     E : (16,) b_hat - b, the error estimate's weights
-    P : (21, 8) interpolant weights, ``b_i(theta) = sum_j P[i, j] theta^(j+1)``
+    Q : (21, 9) interpolant weights in the Chebyshev basis,
+        ``b_i(theta) = sum_j Q[i, j] T_j(2 theta - 1)``. The power-basis weights
+        of the table reach 6,500 and cancel to at most 0.94: evaluated in doubles they
+        lose 1e-12 of h k to rounding. The Chebyshev weights (converted exactly from
+        the table, then rounded) stay below 1.5 and lose nothing.
     """
+    from fractions import Fraction
+
     a = np.zeros((N_STAGES_DENSE, N_STAGES_DENSE))
     for i, row in A.items():
         for j, v in row.items():
@@ -386,7 +414,7 @@ def verner98():
     e = np.zeros(N_STAGES)
     for i, v in B_HAT_MINUS_B.items():
         e[i] = float(v)
-    p = np.zeros((N_STAGES_DENSE, DENSE_DEGREE))
+    q = np.zeros((N_STAGES_DENSE, DENSE_DEGREE + 1))
     for i, row in P.items():
-        p[i] = [float(v) for v in row]
-    return a, np.array([float(v) for v in C]), b, e, p
+        q[i] = [float(v) for v in _power_to_chebyshev([Fraction(v) for v in row])]
+    return a, np.array([float(v) for v in C]), b, e, q
