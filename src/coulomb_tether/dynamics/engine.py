@@ -126,16 +126,25 @@ def _combine(out, off, K, m, J, V, N, row):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _interpolate(G, n, x, i):
-    """Component i of the 8th-order interpolant at fraction ``x`` of the step, from one
-    lane's coefficients ``G``: the rows of T_0..T_8 (summed by Clenshaw's recurrence,
-    stable for the Chebyshev basis), then y_old."""
+def _interpolate(G, n, x, TV, out):
+    """The 8th-order interpolant of one lane at fraction ``x`` of the step into
+    ``out[:n]``, from its coefficients ``G``: the rows of T_0..T_8, then y_old.
+
+    The Chebyshev values come first (``TV``, one recurrence for all components); |T_j|
+    <= 1 keeps the sum as well conditioned as the weights. Component by component with
+    the rows inner: a quarter of the time of rows outer with components inner (which
+    ran at 80-110 ns a sample of 12 components, the most of a sampled W2 run).
+    """
     u = 2.0 * x - 1.0
-    b1 = 0.0
-    b2 = 0.0
-    for q in range(_NQ - 1, 0, -1):
-        b1, b2 = G[q * n + i] + 2.0 * u * b1 - b2, b1
-    return G[_NQ * n + i] + (G[i] + u * b1 - b2)
+    TV[0] = 1.0
+    TV[1] = u
+    for q in range(2, _NQ):
+        TV[q] = 2.0 * u * TV[q - 1] - TV[q - 2]
+    for i in range(n):
+        acc = G[i]
+        for q in range(1, _NQ):
+            acc += TV[q] * G[q * n + i]
+        out[i] = G[_NQ * n + i] + acc
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -245,6 +254,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     PL = np.zeros(NLEAN * S)
     ys = np.empty(n)
     dys = np.empty(n)
+    yi = np.empty(n)
+    TV = np.empty(_NQ)
     G = np.empty((_NQ + 1) * n)
     TS = np.zeros(S)
     t = np.zeros(S)
@@ -409,10 +420,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                 lo, hi = 0.0, 1.0
                 for _ in range(60):
                     mid = 0.5 * (lo + hi)
-                    if _distance(_interpolate(G, n, mid, 0), _interpolate(G, n, mid, 1),
-                                 _interpolate(G, n, mid, 2), _interpolate(G, n, mid, 6),
-                                 _interpolate(G, n, mid, 7),
-                                 _interpolate(G, n, mid, 8)) < contact[r]:
+                    _interpolate(G, n, mid, TV, yi)
+                    if _distance(yi[0], yi[1], yi[2], yi[6], yi[7], yi[8]) < contact[r]:
                         hi = mid
                     else:
                         lo = mid
@@ -425,9 +434,9 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                     for i in range(n):
                         out[r, kn, i] = YN[i * S + l]
                 else:
-                    x = (t_eval[kn] - tl) / hl
+                    _interpolate(G, n, (t_eval[kn] - tl) / hl, TV, yi)
                     for i in range(n):
-                        out[r, kn, i] = _interpolate(G, n, x, i)
+                        out[r, kn, i] = yi[i]
                 kn += 1
             k_next[l] = kn
             if hit:
