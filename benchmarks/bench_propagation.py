@@ -5,15 +5,23 @@ W2: 1,024 runs with randomised initial conditions (dL0 in [-1, 1] m, angles in
     [-0.1, 0.1] rad), every run's state at the same 2001 samples.
 
 Engines, all measured here, now:
-- ours:     coulomb_tether's compiled DOP853 engine, Encke relative form (the default
-            of ``simulate``), parallel over runs for W2;
+- ours:     coulomb_tether's compiled engine (Verner's 9(8) pair with its 8th-order
+            interpolant), Encke relative form (the default of ``simulate``), parallel
+            over runs for W2; at the default tolerance and at heyoka's accuracy;
 - baseline: ``scipy.integrate.solve_ivp(DOP853, rtol=atol=1e-12)`` with a NumPy
             right-hand side in the inertial (Cowell) form of Eq. 4.48, SI units: the
             floor every user can write;
 - heyoka:   the Taylor integrator on the same relative form, scaled, when the
-            optional ``bench`` extra is installed (``pip install -e .[bench]``).
+            optional ``bench`` extra is installed (``pip install -e .[bench]``): at its
+            default tolerance (machine epsilon), and looser, where its error matches
+            our default's.
 Errors are against the extended-precision reference of
 ``coulomb_tether.dynamics.reference`` (80-bit GBS extrapolation, independent RHS).
+Work per run: right-hand-side evaluations for ours (16 per accepted step, 4 more for
+the interpolant in every step that holds a sample, 2 for the initial step; rejected
+steps are not reported by the engine and not counted), steps x Taylor order for
+heyoka. The RHS floor of W1 is those evaluations times the measured cost of one
+evaluation: what an integrator with no overhead of its own would take.
 
     python benchmarks/bench_propagation.py           # full size (by hand)
     python benchmarks/bench_propagation.py --small   # what CI runs
@@ -98,8 +106,9 @@ def heyoka_run(ta, problem):
     return taylor.propagate(problem, ta)[0]
 
 
-def heyoka_batch(problem, Y0, threads):
-    """heyoka's batch mode (one SIMD-width batch integrator per thread), all runs of Y0.
+def heyoka_batch(problem, Y0, threads, tol=None):
+    """heyoka's batch mode (one SIMD-width batch integrator per thread), all runs of Y0,
+    at tolerance ``tol`` (default: machine epsilon).
 
     The integrators are built outside the timing; returns ``run()`` for ``_best``.
     """
@@ -109,7 +118,8 @@ def heyoka_batch(problem, Y0, threads):
 
     B = hy.recommended_simd_size()
     sys_ = taylor.system(problem)
-    tas = [hy.taylor_adaptive_batch(sys_, np.zeros((12, B)), compact_mode=False)
+    kwargs = {} if tol is None else {"tol": tol}
+    tas = [hy.taylor_adaptive_batch(sys_, np.zeros((12, B)), compact_mode=False, **kwargs)
            for _ in range(threads)]
     grid = np.repeat(np.asarray(problem.tau, dtype=float)[:, None], B, axis=1)
     chunks = [Y0[i:i + B] for i in range(0, Y0.shape[0], B)]
@@ -142,33 +152,112 @@ def _errors(problem, y, ref):
             max(np.abs(o["psi"] - ref["psi"]).max(), np.abs(o["theta"] - ref["theta"]).max()))
 
 
+#: ours at heyoka's accuracy (W1: 1.8e-14 m in L, heyoka's default gives 1.4e-14 m)
+MATCHED_RTOL, MATCHED_ATOL = 3e-14, 3e-16
+#: heyoka's tolerance where its W1 error matches our default's (7.8e-12 m against our
+#: 4.5e-12 m; at 2e-11 its order steps up and it gives 9.2e-13 m)
+HEYOKA_LOOSE_TOL = 5e-11
+#: the tighter heyoka tolerance that still gives its default's accuracy (1.8e-14 m)
+HEYOKA_TIGHT_TOL = 1e-13
+
+
+def _work(problem, steps):
+    """Right-hand-side evaluations of a run of ``steps`` accepted steps (see above)."""
+    return 16 * steps + 4 * min(steps, problem.tau.size - 1) + 2
+
+
+def rhs_cost():
+    """Seconds per charge-only right-hand-side evaluation: one run alone (stride 1, the
+    single-run path) and per run in a full set of vector lanes (the ensemble path)."""
+    from numba import njit
+
+    from coulomb_tether.dynamics.equations import LANES, rhs_relative_lanes
+    from coulomb_tether.dynamics.layout import NLEAN
+
+    @njit(error_model="numpy")
+    def loop(Y, PL, K, S, reps):
+        for _ in range(reps):
+            Y[0] += 1e-30            # a new state each time: nothing to hoist
+            if S == LANES:
+                rhs_relative_lanes(Y, PL, K, 0, LANES, 0, LANES)
+            else:
+                rhs_relative_lanes(Y, PL, K, 0, S, 0, S)
+        return K[0]
+
+    problem = build(ct.load_scenario("radial-regulation"))
+    cost = {}
+    for S, reps in ((1, 200_000), (LANES, 20_000)):
+        Y = np.repeat(problem.y0, S)
+        PL = np.repeat(problem.p[:NLEAN], S)
+        K = np.empty(12 * S)
+        loop(Y, PL, K, S, 10)
+        cost[S] = _best(lambda: loop(Y, PL, K, S, reps), 5)[0] / reps / S
+    return cost[1], cost[LANES]
+
+
+def _heyoka_steps(problem, ta):
+    ta.time = float(problem.tau[0])
+    ta.state[:] = problem.y0
+    return ta.propagate_grid(np.asarray(problem.tau, dtype=float))[3]
+
+
 def w1(small):
+    from dataclasses import replace
+
     scn = ct.load_scenario("radial-regulation")
     if small:
         scn = scn.replace({"simulation.duration": 43200.0, "simulation.samples": 201})
     problem = build(scn)
+    tight = replace(problem, rtol=MATCHED_RTOL, atol=MATCHED_ATOL)
     ours(problem)                                          # compile / load cache
     t0 = time.perf_counter()
     y_ref, ref_err = propagate_reference(problem)
     t_ref = time.perf_counter() - t0
     ref = observe_nonlinear(problem, y_ref.astype(float))
-    rows = []
-    t_ours, y = _best(lambda: ours(problem), 5 if small else 20)
-    rows.append(("ours (numba DOP853, Encke)", t_ours, *_errors(problem, y, ref)))
+    t_rhs, _ = rhs_cost()
+    rows, floors = [], []
+    repeat = 5 if small else 20
+    for name, prob in (("ours (numba Verner 9(8), Encke)", problem),
+                       (f"ours at rtol {MATCHED_RTOL:g}", tight)):
+        t, y = _best(lambda: ours(prob), repeat)
+        out = np.empty((prob.tau.size, 12))
+        steps = engine.integrate(MODELS["relative"], prob.y0, prob.p, prob.tau, prob.rtol,
+                                 prob.atol, 0.0, 10_000_000, out)[2]
+        evals = _work(prob, steps)
+        floors.append(evals * t_rhs)
+        rows.append((name, t, *_errors(problem, y, ref),
+                     f"{evals} RHS ({steps} steps), floor {floors[-1] * 1e3:.3f} ms"))
     t_sp, y = _best(lambda: scipy_baseline(problem), 1 if small else 3)
     rows.append(("baseline (solve_ivp DOP853 1e-12, NumPy, Cowell)", t_sp,
-                 *_errors(problem, y, ref)))
+                 *_errors(problem, y, ref), ""))
     if heyoka_available():
-        ta = heyoka_integrator(problem)
-        heyoka_run(ta, problem)
-        t_hy, y = _best(lambda: heyoka_run(ta, problem), 5 if small else 20)
-        rows.append(("heyoka (Taylor, Encke)", t_hy, *_errors(problem, y, ref)))
+        for name, tol in (("heyoka (Taylor, Encke)", None),
+                          (f"heyoka at tol {HEYOKA_TIGHT_TOL:g}", HEYOKA_TIGHT_TOL),
+                          (f"heyoka at tol {HEYOKA_LOOSE_TOL:g}", HEYOKA_LOOSE_TOL)):
+            ta = taylor.integrator(problem, tol)
+            heyoka_run(ta, problem)
+            t_hy, y = _best(lambda: heyoka_run(ta, problem), repeat)
+            rows.append((name, t_hy, *_errors(problem, y, ref),
+                         f"{_heyoka_steps(problem, ta)} steps x order {ta.order}"))
     print(f"W1: Table 4.1, {scn.simulation.duration / 86400:g} days, {problem.tau.size} "
-          f"samples (reference: 80-bit GBS, {t_ref:.1f} s, step error {ref_err:.1e})")
+          f"samples (reference: 80-bit GBS, {t_ref:.1f} s, step error {ref_err:.1e}); "
+          f"one RHS evaluation {t_rhs * 1e9:.0f} ns")
     print(f"  {'engine':<50} {'time':>10} {'vs baseline':>12} {'max|dL err|':>12} "
-          f"{'max|angle err|':>14}")
-    for name, t, eL, ea in rows:
-        print(f"  {name:<50} {t * 1e3:8.3f} ms {t_sp / t:11.1f}x {eL:12.2e} {ea:14.2e}")
+          f"{'max|angle err|':>14}  work")
+    for name, t, eL, ea, work in rows:
+        print(f"  {name:<50} {t * 1e3:8.3f} ms {t_sp / t:11.1f}x {eL:12.2e} {ea:14.2e}  "
+              f"{work}")
+    t_ours, t_tight = rows[0][1], rows[1][1]
+    print(f"  ours / RHS floor: default {t_ours / floors[0]:.2f}x, rtol {MATCHED_RTOL:g} "
+          f"{t_tight / floors[1]:.2f}x")
+    if heyoka_available():
+        hy = {name: (t, eL) for name, t, eL, _, _ in rows[3:]}
+        t_loose = hy[f"heyoka at tol {HEYOKA_LOOSE_TOL:g}"][0]
+        t_acc = min(hy["heyoka (Taylor, Encke)"][0],
+                    hy[f"heyoka at tol {HEYOKA_TIGHT_TOL:g}"][0])
+        print(f"  at matched accuracy: ours default vs heyoka at tol {HEYOKA_LOOSE_TOL:g} "
+              f"{t_loose / t_ours:.2f}x; ours at rtol {MATCHED_RTOL:g} vs the faster heyoka "
+              f"at its accuracy {t_acc / t_tight:.2f}x (goal 2x)")
     ok = t_sp / t_ours >= 100 and rows[0][2] <= 1e-10 and rows[0][3] <= 1e-11
     print(f"  bar (>= 100x, L <= 1e-10 m, angles <= 1e-11 rad): {'met' if ok else 'NOT met'}")
     return rows
@@ -186,8 +275,9 @@ def _ensemble_inputs(problem, scn, n, seed=2026):
     return Y0
 
 
-def _many(problem, Y0, threads, out):
-    """All runs into the caller's ``out`` (runs, samples, 12); returns it."""
+def _many(problem, Y0, threads, out, steps=None):
+    """All runs into the caller's ``out`` (runs, samples, 12); returns it (and the
+    accepted steps of each run into ``steps``, when given)."""
     import numba
 
     n = Y0.shape[0]
@@ -201,6 +291,8 @@ def _many(problem, Y0, threads, out):
                               block_size(problem.tau.size, n, threads))
     finally:
         numba.set_num_threads(previous)
+    if steps is not None:
+        steps[:] = ns
     return out
 
 
@@ -233,6 +325,15 @@ def w2(small):
           "variables into an xarray Dataset)")
     print(f"  baseline      : {1 / t_sp:9.1f} runs/s (serial, from {k} runs); ratio "
           f"{t_sp * n / t_par:.0f}x")
+    steps = np.empty(n, np.int64)
+    _many(problem, Y0, cores, np.empty_like(par), steps)
+    t_rhs = rhs_cost()[1]
+    evals = np.mean([_work(problem, k) for k in steps])
+    print(f"  work          : {evals:.0f} RHS evaluations a run ({steps.mean():.0f} steps); "
+          f"RHS floor {n / (evals * t_rhs) / cores:.0f} runs/s a thread "
+          f"({t_rhs * 1e9:.1f} ns an evaluation in lanes); ours "
+          f"{n / t_ser:.0f} runs/s serial")
+    y_tight, t_tight = _accuracy_matched(problem, Y0, cores)
     if heyoka_available():
         ta = heyoka_integrator(problem)
         t_hy = _best(lambda: [heyoka_run(ta, _with_y0(problem, y)) for y in Y0], 1)[0]
@@ -240,9 +341,16 @@ def w2(small):
         run = heyoka_batch(problem, Y0, cores)
         run()
         t_hb, y_hb = _best(run, 3 if small else 5)
+        y_hb = y_hb.copy()
         print(f"  heyoka batch  : {n / t_hb:9.0f} runs/s (batch mode, SIMD width "
-              f"{taylor_simd()}, {cores} threads); ours is {t_hb / t_par:.1f}x faster")
-        y_tight = _accuracy_matched(problem, Y0, cores, y_hb, t_hb)
+              f"{taylor_simd()}, {cores} threads, its default tolerance)")
+        run = heyoka_batch(problem, Y0, cores, HEYOKA_LOOSE_TOL)
+        run()
+        t_hl, y_hl = _best(run, 3 if small else 5)
+        print(f"  heyoka batch  : {n / t_hl:9.0f} runs/s at tol {HEYOKA_LOOSE_TOL:g}")
+        print(f"  at matched accuracy: ours default {t_hl / t_par:.2f}x heyoka batch at tol "
+              f"{HEYOKA_LOOSE_TOL:g}; ours at rtol {MATCHED_RTOL:g} {t_hb / t_tight:.2f}x "
+              f"heyoka batch at its default (goal 2x)")
     # accuracy: a few runs against the extended-precision reference
     check = list(range(0, n, n // (2 if small else 4)))
     refs = {}
@@ -251,9 +359,10 @@ def w2(small):
         refs[c] = (pc, observe_nonlinear(pc, propagate_reference(pc)[0].astype(float)))
     rows = [("ours", lambda c: par[c]),
             ("baseline", lambda c: scipy_baseline(refs[c][0]))]
+    rows += [(f"ours at rtol {MATCHED_RTOL:g}", lambda c: y_tight[c])]
     if heyoka_available():
         rows += [("heyoka batch", lambda c: y_hb[c]),
-                 (f"ours at rtol {MATCHED_RTOL:g}", lambda c: y_tight[c])]
+                 (f"heyoka batch {HEYOKA_LOOSE_TOL:g}", lambda c: y_hl[c])]
     print(f"  errors against the reference on runs {check}:")
     for name, states in rows:
         e = [_errors(refs[c][0], states(c), refs[c][1]) for c in check]
@@ -265,27 +374,19 @@ def w2(small):
     return n / t_par, identical
 
 
-#: tolerances at which our engine matches heyoka's accuracy on W1 (about 3e-14 m in L;
-#: heyoka at machine epsilon gives about 1.4e-14 m)
-MATCHED_RTOL, MATCHED_ATOL = 3e-15, 3e-17
-
-
-def _accuracy_matched(problem, Y0, cores, y_hb, t_hb):
-    """The stretch goal: ours at heyoka's accuracy against heyoka's batch mode."""
+def _accuracy_matched(problem, Y0, cores):
+    """Ours at heyoka's accuracy (MATCHED_RTOL): the states and the best time."""
     from dataclasses import replace
 
     tight = replace(problem, rtol=MATCHED_RTOL, atol=MATCHED_ATOL)
     out = np.empty((Y0.shape[0], problem.tau.size, 12))
+    steps = np.empty(Y0.shape[0], np.int64)
     _many(tight, Y0[:2], cores, out[:2])
-    t = _best(lambda: _many(tight, Y0, cores, out), 3)[0]
-    # both against each other: the largest difference in L over all runs and samples
-    dL = max(np.abs(observe_nonlinear(problem, out[k])["L"]
-                    - observe_nonlinear(problem, y_hb[k])["L"]).max()
-             for k in range(0, Y0.shape[0], max(1, Y0.shape[0] // 16)))
-    print(f"  at heyoka's accuracy (rtol {MATCHED_RTOL:g}): ours {Y0.shape[0] / t:.0f} "
-          f"runs/s = {t_hb / t:.1f}x heyoka batch (goal 2x); max |L ours - L heyoka| "
-          f"{dL:.1e} m")
-    return out
+    t = _best(lambda: _many(tight, Y0, cores, out, steps), 3)[0]
+    evals = np.mean([_work(tight, k) for k in steps])
+    print(f"  ours parallel : {Y0.shape[0] / t:9.0f} runs/s at rtol {MATCHED_RTOL:g} "
+          f"(heyoka's accuracy; {evals:.0f} RHS evaluations a run, {steps.mean():.0f} steps)")
+    return out, t
 
 
 def taylor_simd():

@@ -32,7 +32,7 @@ CHECKS = {
     ],
     "bench_propagation": [
         # W1 against the 80-bit reference: the bar (measured 2.8e-11 m, 1.0e-12 rad)
-        (rf"ours \(numba DOP853, Encke\)\s+[0-9.]+ ms\s+[0-9.]+x\s+{NUM}\s+{NUM}",
+        (rf"ours \(numba Verner 9\(8\), Encke\)\s+[0-9.]+ ms\s+[0-9.]+x\s+{NUM}\s+{NUM}",
          (1e-10, 1e-11)),
         # W2 runs against the reference (measured 3.7e-11 m, 1.4e-12 rad)
         (rf"ours\s+max\|dL err\| {NUM} m, max\|angle err\| {NUM} rad", (1e-10, 1e-11)),

@@ -41,8 +41,10 @@ def test_engine_meets_accuracy_bar_against_reference(half_day):
     problem, y_ref, _ = half_day
     ref = observe_nonlinear(problem, y_ref.astype(float))
     got = observe_nonlinear(problem, propagate(problem))
-    # the W1 accuracy bar; measured 2.8e-11 m, 1.0e-12 and 4.5e-13 rad
-    assert np.abs(got["L"] - ref["L"]).max() <= 1e-10            # m
+    # the W1 accuracy bar (Verner 9(8) at the default tolerance: measured 4.4e-12 m,
+    # 1.6e-13 and 4.9e-14 rad; DOP853 gave 2.8e-11 m)
+    assert np.abs(got["L"] - ref["L"]).max() <= 2e-11            # m
+    assert np.abs(got["L"] - ref["L"]).max() <= 1e-10            # the bar
     for angle in ("psi", "theta"):
         assert np.abs(got[angle] - ref[angle]).max() <= 1e-11    # rad
 
@@ -50,8 +52,9 @@ def test_engine_meets_accuracy_bar_against_reference(half_day):
 def test_cowell_form_is_limited_by_double_precision(three_days):
     # README: over W1 at the default tolerance the Encke form is three orders more
     # accurate than the Cowell form in L and psi, 2.5 orders in theta. Measured
-    # (3 days): L 2.9e-11 m vs 4.3e-8 m (3.17 orders), psi 1.0e-12 vs 1.8e-9 rad
-    # (3.25), theta 4.9e-13 vs 3.1e-10 rad (2.80); half a day gives 3.12, 3.22, 2.60
+    # (3 days, Verner 9(8)): L 4.5e-12 m vs 9.0e-8 m (4.30 orders), psi 1.6e-13 vs
+    # 2.2e-9 rad (4.15), theta 6.2e-14 vs 3.8e-10 rad (3.79); half a day gives 3.91,
+    # 4.05, 3.49 (with DOP853: 3.17, 3.25, 2.80 over 3 days)
     problem, ref = three_days
     rel = observe_nonlinear(problem, propagate(problem))
     ine = observe_nonlinear(problem, propagate(problem, dynamics="inertial"))
@@ -69,8 +72,8 @@ def test_error_decreases_with_tolerance(half_day):
     ref = observe_nonlinear(problem, y_ref.astype(float))
     errs = [np.abs(observe_nonlinear(problem, propagate(problem, rtol=r, atol=r / 100))["L"]
                    - ref["L"]).max() for r in (1e-8, 1e-10, 1e-12)]
-    # each factor 100 in tolerance buys more than a factor 10 (measured 27 and 160:
-    # 2.6e-8, 9.6e-10, 6.0e-12 m)
+    # each factor 100 in tolerance buys more than a factor 10 (measured 53 and 257:
+    # 5.1e-9, 9.7e-11, 3.8e-13 m; 100^(9/10) = 63 for an error estimate of order 8)
     assert errs[0] > 10 * errs[1] > 100 * errs[2]
 
 
@@ -102,8 +105,8 @@ def test_dense_output_matches_stepping_to_samples(table41):
         from dataclasses import replace
 
         sub = replace(problem, tau=np.array([0.0, problem.tau[k]]))
-        # the interpolant's error, well below the step error (measured 3.6e-13)
-        assert np.allclose(propagate(sub)[-1], dense[k], rtol=0, atol=1e-11)
+        # the interpolant's error, well below the step error (measured 8.2e-14)
+        assert np.allclose(propagate(sub)[-1], dense[k], rtol=0, atol=5e-12)
 
 
 @pytest.mark.parametrize("name, code", [("radial", 0), ("along-track", 1), ("orbit-normal", 2)])
@@ -148,3 +151,37 @@ def test_compiled_body_axes_equal_configuration_dcm(name, code):
         # the same expressions in the same order: bit for bit (measured)
         np.testing.assert_array_equal(np.reshape(body_axes(float(code), a1, a2), (3, 3)),
                                       config.dcm(a1, a2))
+
+
+def test_editing_a_kernel_source_moves_the_numba_cache(tmp_path):
+    """numba notices an edit only to the file of the function it caches, not to the
+    callees it inlines (the right-hand side, the tableau): the package keys the cache
+    folder by a digest of all its sources, so any edit starts from a clean cache."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import coulomb_tether
+
+    copy = tmp_path / "src"
+    shutil.copytree(Path(coulomb_tether.__file__).parent, copy / "coulomb_tether",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env.update(PYTHONPATH=str(copy), XDG_CACHE_HOME=str(tmp_path / "cache"))
+
+    def folder():
+        return subprocess.run(
+            [sys.executable, "-c", "import os, coulomb_tether; "
+             "print(os.environ['NUMBA_CACHE_DIR'])"],
+            env=env, capture_output=True, text=True, check=True).stdout.strip()
+
+    before = folder()
+    assert before == folder()                              # stable while nothing changes
+    for name in ("tableaus.py", "equations.py"):           # inlined into the kernels
+        path = copy / "coulomb_tether" / "dynamics" / name
+        path.write_text(path.read_text() + "\n# edited\n")
+        after = folder()
+        assert after != before and Path(after).parent == Path(before).parent
+        before = after
