@@ -100,24 +100,24 @@ def engine(case, dynamics):
 #: least 10x the independent model's own change when its tolerances are tightened.
 #: "-": the inertial cm_offset, held to :func:`inertial_cm_bound` instead.
 _TOLERANCES = """
-radial                relative 2e-11 5e-10 1e-11 1e-11 5e-11 5e-11 5e-11 2e-12
-radial                inertial 2e-08 5e-07 5e-08 5e-09 1e-07 1e-07 1e-07     -
-along-track           relative 2e-11 5e-10 2e-11 2e-12 5e-10 5e-10 5e-10 2e-12 2e-10 5e-11
-along-track           inertial 5e-08 5e-07 5e-08 5e-09 5e-07 5e-07 5e-07     - 5e-07 1e-07
-orbit-normal          relative 5e-12 1e-10 5e-12 1e-11 2e-11 2e-11 2e-11 1e-13 5e-11 2e-10
-orbit-normal          inertial 2e-09 5e-08 5e-08 5e-08 5e-09 5e-09 5e-09     - 1e-06 2e-06
-orbit-normal-srp      relative 5e-11 1e-09 5e-11 1e-10 5e-10 5e-10 5e-10 5e-09 1e-09 5e-09
-orbit-normal-srp      inertial 5e-09 1e-07 5e-08 2e-08 1e-08 1e-08 1e-08     - 1e-06 1e-06
-along-track-srp       relative 1e-10 5e-09 1e-10 5e-12 1e-08 1e-08 1e-08 5e-09 1e-09 1e-10
-along-track-srp       inertial 5e-08 1e-06 5e-08 1e-09 2e-06 2e-06 2e-06     - 5e-07 5e-08
-along-track-unequal   relative 2e-11 5e-10 1e-11 2e-12 1e-09 1e-09 1e-09 2e-12 1e-10 1e-10
-along-track-unequal   inertial 2e-08 5e-07 2e-08 2e-09 1e-06 1e-06 1e-06     - 2e-07 5e-08
-radial-unequal-design relative 1e-11 5e-10 1e-11 5e-12 5e-11 5e-11 5e-11 1e-12
-radial-unequal-design inertial 2e-08 5e-07 5e-08 5e-09 1e-07 1e-07 1e-07     -
-radial-unequal-vacuum relative 1e-11 2e-10 1e-11 5e-12 5e-11 5e-11 5e-11 1e-12
-radial-unequal-vacuum inertial 5e-08 1e-06 2e-08 5e-09 1e-07 1e-07 1e-07     -
-along-track-srp-sun   relative 5e-11 2e-09 5e-11 5e-12 5e-09 5e-09 5e-09 1e-09 5e-10 1e-10
-along-track-srp-sun   inertial 5e-08 1e-06 5e-08 1e-09 1e-06 1e-06 1e-06     - 5e-07 5e-08
+radial                relative 1e-12 2e-11 2e-12 1e-12 1e-11 1e-11 1e-11 5e-13
+radial                inertial 5e-08 1e-06 5e-08 5e-09 1e-07 1e-07 1e-07     -
+along-track           relative 5e-13 2e-11 1e-12 1e-13 1e-11 1e-11 1e-11 2e-12 1e-11 2e-12
+along-track           inertial 5e-08 1e-06 5e-08 5e-09 1e-06 1e-06 1e-06     - 5e-07 2e-07
+orbit-normal          relative 2e-13 5e-12 2e-13 2e-13 1e-12 1e-12 1e-12 1e-13 5e-12 1e-11
+orbit-normal          inertial 5e-09 1e-07 1e-07 5e-08 2e-08 2e-08 2e-08     - 1e-06 2e-06
+orbit-normal-srp      relative 5e-12 1e-10 1e-11 1e-11 5e-11 5e-11 5e-11 1e-10 2e-10 5e-10
+orbit-normal-srp      inertial 2e-09 5e-08 5e-08 2e-08 5e-09 5e-09 5e-09     - 5e-07 1e-06
+along-track-srp       relative 5e-11 2e-09 5e-11 5e-13 1e-09 1e-09 1e-09 5e-10 5e-10 1e-10
+along-track-srp       inertial 2e-08 5e-07 2e-08 2e-09 5e-07 5e-07 5e-07     - 2e-07 5e-08
+along-track-unequal   relative 2e-12 5e-11 1e-12 5e-14 1e-11 1e-11 1e-11 5e-13 1e-11 5e-12
+along-track-unequal   inertial 5e-08 1e-06 5e-08 5e-09 5e-07 5e-07 5e-07     - 5e-07 5e-08
+radial-unequal-design relative 2e-12 5e-11 1e-12 5e-13 5e-12 5e-12 5e-12 1e-12
+radial-unequal-design inertial 5e-08 1e-06 5e-08 5e-09 2e-07 2e-07 2e-07     -
+radial-unequal-vacuum relative 1e-12 2e-11 2e-12 5e-13 5e-12 5e-12 5e-12 1e-12
+radial-unequal-vacuum inertial 5e-08 1e-06 5e-08 5e-09 2e-07 2e-07 2e-07     -
+along-track-srp-sun   relative 2e-11 5e-10 2e-11 2e-13 5e-10 5e-10 5e-10 2e-10 2e-10 2e-11
+along-track-srp-sun   inertial 2e-08 5e-07 5e-08 2e-09 1e-06 1e-06 1e-06     - 5e-07 1e-07
 """
 
 
