@@ -99,23 +99,21 @@ def error(channel, value, ref):
 #: independent model's own change (cm_offset: its own change, ~1e-13 m, sets it). The
 #: profile channels are two closed forms (rounding: measured <= 2.1e-16 for L_ref, 0
 #: for the rate; held to 5e-15 and 1e-15); saturated, and radial-expand-smooth's theta
-#: (never excited: both exactly 0), must agree exactly. The inertial along-track
-#: contraction is held to its measured 1.8e-6 m dL: the error jumps from 4e-8 m to
-#: that at the ramp's end corner, which the engine steps across. The inertial smooth
+#: (never excited: both exactly 0), must agree exactly. The inertial smooth
 #: expansion's row is that of the inertial ramp (what the physics allows), see KNOWN.
 _TOLERANCES = """
-radial-expand            relative 2e-11 1e-09 5e-15 1e-15 1e-11 5e-12 2e-11 2e-11 2e-11 2e-12     0
-radial-expand            inertial 5e-08 1e-06 5e-15 1e-15 5e-08 5e-09 1e-07 1e-07 1e-07     0
-radial-contract          relative 5e-11 1e-09 5e-15 1e-15 1e-10 2e-11 1e-10 1e-10 1e-10 5e-12     0
-radial-contract          inertial 5e-08 1e-06 5e-15 1e-15 1e-07 2e-08 1e-07 1e-07 1e-07     0
-radial-expand-smooth     relative 1e-11 5e-10 5e-15 1e-15 5e-12     0 2e-11 2e-11 2e-11 1e-11     0
-radial-expand-smooth     inertial 5e-08 1e-06 5e-15 1e-15 5e-08     0 1e-07 1e-07 1e-07     0
-along-track-contract     relative 1e-10 2e-09 5e-15 1e-15 1e-10 1e-12 1e-09 1e-09 1e-09 5e-10 5e-11 5e-12     0
-along-track-contract     inertial 5e-06 5e-05 5e-15 1e-15 5e-06 2e-09 5e-05 5e-05 5e-05 2e-05 1e-07     0
-orbit-normal-expand      relative 1e-11 2e-10 5e-15 1e-15 5e-12 5e-12 5e-11 5e-11 5e-11 5e-11 5e-10 5e-13     0
-orbit-normal-expand      inertial 5e-09 2e-07 5e-15 1e-15 5e-08 5e-08 5e-09 5e-09 5e-09 1e-06 1e-06     0
-radial-contract-limited  relative 1e-10 2e-09 5e-15 1e-15 1e-10 5e-11 1e-10 1e-10 1e-10 1e-11     0
-radial-contract-limited  inertial 2e-07 5e-06 5e-15 1e-15 1e-07 5e-08 5e-07 5e-07 5e-07     0
+radial-expand            relative 2e-12 1e-10 5e-15 1e-15 2e-12 1e-12 1e-11 1e-11 1e-11 5e-12     0
+radial-expand            inertial 5e-08 1e-06 5e-15 1e-15 2e-08 5e-09 1e-07 1e-07 1e-07     0
+radial-contract          relative 2e-12 5e-11 5e-15 1e-15 5e-12 1e-12 2e-12 2e-12 2e-12 1e-12     0
+radial-contract          inertial 1e-07 2e-06 5e-15 1e-15 5e-08 2e-08 1e-07 1e-07 1e-07     0
+radial-expand-smooth     relative 5e-13 2e-11 5e-15 1e-15 5e-13     0 1e-12 1e-12 1e-12 1e-11     0
+radial-expand-smooth     inertial 5e-08 1e-06 5e-15 1e-15 2e-08     0 1e-07 1e-07 1e-07     0
+along-track-contract     relative 1e-12 2e-11 5e-15 1e-15 1e-12 2e-14 2e-11 2e-11 2e-11 5e-12 1e-12 5e-12     0
+along-track-contract     inertial 2e-07 2e-06 5e-15 1e-15 2e-07 2e-09 2e-06 2e-06 2e-06 1e-06 5e-08     0
+orbit-normal-expand      relative 5e-12 1e-10 5e-15 1e-15 2e-13 2e-13 2e-11 2e-11 2e-11 2e-12 2e-11 2e-14     0
+orbit-normal-expand      inertial 5e-09 2e-07 5e-15 1e-15 1e-07 5e-08 5e-09 5e-09 5e-09 2e-06 2e-06     0
+radial-contract-limited  relative 5e-12 1e-10 5e-15 1e-15 5e-12 2e-12 1e-11 1e-11 1e-11 5e-12     0
+radial-contract-limited  inertial 2e-07 5e-06 5e-15 1e-15 2e-07 5e-08 1e-06 1e-06 1e-06     0
 """
 
 
@@ -134,8 +132,8 @@ def tolerances():
 #: step control sees the absolute orbit (|r| ~ 4.2e7 m), not the relative motion, so at
 #: its default rtol it takes long steps through the smooth profile's end transition
 #: (sigma = 25 s). Restarting the integrator at the transition edges cut the dL error
-#: from 2.2e-3 m to 6.4e-6 m (5e-7 m before the transition; 1.1e-7 m at rtol 1e-13),
-#: still above the 1e-6 m tolerance. Strict: these flip to failures once it is fixed.
+#: from 2.2e-3 m to 6.4e-6 m with DOP853 (Verner 9(8): 2.8e-6 m), still above the
+#: 1e-6 m tolerance. Strict: these flip to failures once it is fixed.
 KNOWN = {("radial-expand-smooth", "inertial"): ("L", "dL", "psi", "Q", "q1", "q2")}
 
 
