@@ -330,7 +330,7 @@ def w2(small):
     t_rhs = rhs_cost()[1]
     evals = np.mean([_work(problem, k) for k in steps])
     print(f"  work          : {evals:.0f} RHS evaluations a run ({steps.mean():.0f} steps); "
-          f"RHS floor {n / (evals * t_rhs) / cores:.0f} runs/s a thread "
+          f"RHS floor {1 / (evals * t_rhs):.0f} runs/s a thread "
           f"({t_rhs * 1e9:.1f} ns an evaluation in lanes); ours "
           f"{n / t_ser:.0f} runs/s serial")
     y_tight, t_tight = _accuracy_matched(problem, Y0, cores)
