@@ -171,3 +171,42 @@ def test_blow_ups_and_degenerate_intervals():
                                         problem.atol, np.zeros(2))
     assert (status == 0).all() and (steps == 0).all()
     assert np.array_equal(out, np.repeat(Y0[[0, 2]][:, None, :], 3, axis=1))
+
+
+def test_contact_time_from_the_interpolant_matches_an_independent_integrator(table41):
+    """The lanes find a contact by bisecting Verner's interpolant; solve_ivp (DOP853,
+    its own dense output and root finder) on the same right-hand side finds the same
+    time."""
+    from scipy.integrate import solve_ivp
+
+    from coulomb_tether.dynamics.equations import rhs
+
+    scn = table41.replace({"simulation.duration": 43200.0, "simulation.samples": 101})
+    problem = build(scn)
+    Y0 = _initial_states(problem, scn, LANES + 3, 9, dL=0.5, psi=0.05)
+    lc = problem.l0 * problem.omega
+    for k in range(Y0.shape[0]):              # closing at 1.0-2.9 m/s
+        v = (0.5 + 0.05 * k) / lc * (Y0[k, 6:9] - Y0[k, 0:3])
+        Y0[k, 3:6] += v
+        Y0[k, 9:12] -= v
+    P = np.broadcast_to(problem.p, (Y0.shape[0], problem.p.size)).copy()
+    contact = (problem.radii[0] + problem.radii[1]) / problem.l0
+    _, status, t_stop, _ = _batch(0, Y0, P, problem.tau, problem.rtol, problem.atol,
+                                  np.full(Y0.shape[0], contact))
+    assert (status == 1).all()
+
+    def fun(t, y):
+        dy = np.empty(12)
+        rhs(0, t, y, problem.p, dy)
+        return dy
+
+    def gap(t, y):
+        return np.sqrt(np.sum((y[0:3] - y[6:9]) ** 2)) - contact
+
+    gap.terminal, gap.direction = True, -1
+    worst = 0.0
+    for k in (0, 5, LANES + 2):
+        sol = solve_ivp(fun, (0.0, problem.tau[-1]), Y0[k], method="DOP853", rtol=1e-13,
+                        atol=1e-15, events=gap)
+        worst = max(worst, abs(t_stop[k] - sol.t_events[0][0]) / sol.t_events[0][0])
+    assert worst < 1e-12, worst                     # measured 1.4e-14
