@@ -31,10 +31,10 @@ CHECKS = {
         (rf"max \|dL numba - dL scipy\| over the reconfigurations {NUM} m", 1e-9),
     ],
     "bench_propagation": [
-        # W1 against the 80-bit reference: the bar (measured 2.8e-11 m, 1.0e-12 rad)
+        # W1 against the 80-bit reference: the bar (measured 4.4e-12 m, 1.6e-13 rad)
         (rf"ours \(numba Verner 9\(8\), Encke\)\s+[0-9.]+ ms\s+[0-9.]+x\s+{NUM}\s+{NUM}",
          (1e-10, 1e-11)),
-        # W2 runs against the reference (measured 3.7e-11 m, 1.4e-12 rad)
+        # W2 runs against the reference (measured 2.9e-12 m, 1.1e-13 rad)
         (rf"ours\s+max\|dL err\| {NUM} m, max\|angle err\| {NUM} rad", (1e-10, 1e-11)),
         # the Cowell baseline is bounded by the spacing of doubles (measured 5.2e-8 m)
         (rf"baseline\s+max\|dL err\| {NUM} m, max\|angle err\| {NUM} rad", (1e-7, 1e-8)),

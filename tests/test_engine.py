@@ -50,8 +50,9 @@ def test_engine_meets_accuracy_bar_against_reference(half_day):
 
 
 def test_cowell_form_is_limited_by_double_precision(three_days):
-    # README: over W1 at the default tolerance the Encke form is three orders more
-    # accurate than the Cowell form in L and psi, 2.5 orders in theta. Measured
+    # README: over W1 at the default tolerance the Encke form is about four orders more
+    # accurate than the Cowell form in L and psi (asserted: three; the Cowell error is
+    # rounding noise, 2e-8 to 1e-7 m between tolerances), 2.5 in theta. Measured
     # (3 days, Verner 9(8)): L 4.5e-12 m vs 9.0e-8 m (4.30 orders), psi 1.6e-13 vs
     # 2.2e-9 rad (4.15), theta 6.2e-14 vs 3.8e-10 rad (3.79); half a day gives 3.91,
     # 4.05, 3.49 (with DOP853: 3.17, 3.25, 2.80 over 3 days)

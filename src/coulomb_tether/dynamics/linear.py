@@ -45,7 +45,7 @@ def propagate_linear(A, x0, tau, *, method="engine", rtol=1e-12, atol=1e-14, ome
     tau : numpy.ndarray (k,)
         Increasing sample times, tau = Omega t.
     method : {"engine", "expm"}
-        ``"engine"``: the same compiled DOP853 engine as the nonlinear model;
+        ``"engine"``: the same compiled engine as the nonlinear model;
         ``"expm"``: the transition matrix ``expm(A dtau)`` applied step by step
         (uniform ``tau`` only), exact to rounding, used as the independent check.
     rtol, atol : float

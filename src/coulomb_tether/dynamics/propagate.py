@@ -23,10 +23,11 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
     ----------
     problem : coulomb_tether.dynamics.problem.Problem
     engine : {"numba", "scipy", "heyoka"}
-        ``"numba"``: the compiled DOP853 engine (:mod:`coulomb_tether.dynamics.engine`);
-        ``"scipy"``: :func:`scipy.integrate.solve_ivp` with the same method on the same
-        compiled right-hand side, an independent integrator (its own step control and
-        dense output) but not an independent model; ``"heyoka"``: the optional Taylor
+        ``"numba"``: the compiled Verner 9(8) engine
+        (:mod:`coulomb_tether.dynamics.engine`); ``"scipy"``:
+        :func:`scipy.integrate.solve_ivp` (DOP853) on the same compiled right-hand side,
+        an independent integrator (its own method, step control and dense output) but
+        not an independent model; ``"heyoka"``: the optional Taylor
         integrator
         (:mod:`coulomb_tether.dynamics.taylor`), falling back to ``"numba"`` with a
         warning when heyoka is not installed.
@@ -53,7 +54,7 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
         if not taylor.available():
             warnings.warn("engine='heyoka' needs the optional heyoka package "
                           "(pip install 'coulomb-tether[bench]'); using the compiled "
-                          "DOP853 engine instead", RuntimeWarning, stacklevel=3)
+                          "Verner 9(8) engine instead", RuntimeWarning, stacklevel=3)
         elif not taylor.supports(problem):
             raise ValueError("engine = 'heyoka': covers charge control without "
                              "thrusters, perturbations or plasma; use engine='numba'")

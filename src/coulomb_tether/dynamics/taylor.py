@@ -3,7 +3,7 @@
 heyoka (``pip install coulomb-tether[bench]``) integrates to about 1e-14 m over three
 days at the speed of the default engine (see benchmarks/README.md). It covers the
 charge-controlled formations (no thrusters or perturbations). When heyoka is missing,
-:func:`available` is False and callers fall back to the compiled DOP853 engine.
+:func:`available` is False and callers fall back to the compiled engine.
 """
 
 import numpy as np
