@@ -8,8 +8,10 @@ a contact) for the samples between steps. Step-size control as in Hairer, Norset
 and Wanner (II.4): mixed per-component tolerance, RMS norm, safety factor 0.9. The
 whole loop (stages, error control, dense sampling, event checks) runs compiled,
 without a Python call per stage. Against DOP853 (the method of SciPy's solve_ivp,
-which this engine ran before) it needs fewer evaluations of the right-hand side per
-unit of accuracy below about 1e-12 (``benchmarks/README.md``).
+which this engine ran before) it needs fewer evaluations of the right-hand side at
+every accuracy measured: on W1 of ``benchmarks/README.md`` 3,282 for 4.5e-12 m where
+DOP853 needed 4,650 for 7.3e-12 m, and 5,742 for 1.8e-14 m, which DOP853 did not
+reach (9,585 evaluations for 4.6e-14 m).
 
 The right-hand side is selected by an integer model code
 (:func:`coulomb_tether.dynamics.equations.rhs`).
