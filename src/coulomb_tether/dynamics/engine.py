@@ -172,7 +172,8 @@ def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS,
     k_next[l] = 1
     rejected[l] = 0
     TS[l] = t0
-    _rhs_lanes_general(model, TS, Y, P, run, n, S, K, 0, l, l + 1, ys, dys)
+    # np.int64(0), not 0: a literal argument compiles the callee a second time
+    _rhs_lanes_general(model, TS, Y, P, run, n, S, K, np.int64(0), l, l + 1, ys, dys)
     # initial step (Hairer, Norsett & Wanner, II.4)
     d0 = 0.0
     d1 = 0.0
@@ -270,7 +271,7 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     rejected = np.zeros(S, np.int8)   # 1: last try rejected, 2: rejected as non-finite
     active = np.zeros(S, np.bool_)
     accept = np.zeros(S, np.bool_)
-    next_run = 0
+    next_run = np.int64(0)
     for l in range(S):
         while next_run < runs and not active[l]:
             r = next_run
@@ -338,7 +339,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
             if lean_batch:
                 _rhs_lean(YT, PL, K, s * m, S, 0, S)
             else:
-                _rhs_lanes_general(model, TS, YT, P, run, n, S, K, s * m, 0, S, ys, dys)
+                _rhs_lanes_general(model, TS, YT, P, run, n, S, K, s * m, np.int64(0), S, ys,
+                                   dys)
             if s == _NS:
                 for k in range(m):
                     YN[k] = YT[k]
