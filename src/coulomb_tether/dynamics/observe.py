@@ -132,8 +132,10 @@ def _geometry(Y, begin, count, Rn, w1, w2, l0, code, T):
     (nondimensional, into rows 0 and 1 of ``T``), the angles (rows 2, 3) and the
     centre-of-mass offset (m, row 7).
 
-    No branch depends on the sample and ``code`` is a constant at each call site, so
-    the loop compiles to vector instructions over samples; vector and scalar code give
+    No branch depends on the sample (``code`` is loop-invariant: one call site, not
+    one specialised copy per configuration, which had doubled the observer's compile
+    time without a measurable gain at run time), so the loop compiles to vector
+    instructions over samples; vector and scalar code give
     the same bits (no fast-math: no reassociation, no contraction). The state's
     stride is the literal 12: with a run-time stride LLVM vectorises only for a
     stride of 1 and runs the scalar loop (measured: 1.7x slower).
@@ -180,13 +182,7 @@ def observe_series(tau, Y, begin, count, p, m1, m2, l0, q0, omega, T):
     M = m1 + m2
     code = p[CONFIG]
     flat = Y.reshape(Y.size)
-    # one loop per configuration, each with its angles' code a constant
-    if code == 0.0:
-        _geometry(flat, begin, count, p[RN], m1 / M, m2 / M, l0, 0.0, T)
-    elif code == 1.0:
-        _geometry(flat, begin, count, p[RN], m1 / M, m2 / M, l0, 1.0, T)
-    else:
-        _geometry(flat, begin, count, p[RN], m1 / M, m2 / M, l0, 2.0, T)
+    _geometry(flat, begin, count, p[RN], m1 / M, m2 / M, l0, code, T)
     for j in range(begin, count):
         L = T[0, j]
         lr, lrd, _ = reference_state(tau[j], p)
