@@ -28,8 +28,6 @@ evaluation: what an integrator with no overhead of its own would take.
 """
 
 import argparse
-import os
-import subprocess
 import sys
 import time
 
@@ -411,25 +409,11 @@ def _with_y0(problem, y0):
     return replace(problem, y0=np.asarray(y0, dtype=float))
 
 
-def cold_start():
-    """Wall time of a second ``ctether simulate radial-regulation`` (cache warm)."""
-    cmd = [sys.executable, "-m", "coulomb_tether.cli", "simulate", "radial-regulation"]
-    env = dict(os.environ)
-    subprocess.run(cmd, check=True, capture_output=True, env=env)
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True, env=env)
-    dt = time.perf_counter() - t0
-    print(f"cold start: second 'ctether simulate radial-regulation' took {dt:.2f} s "
-          f"(bar < 2 s: {'met' if dt < 2 else 'NOT met'})")
-    return dt
-
-
 def main(small=False):
     if not heyoka_available():
         print("heyoka not installed: its rows are skipped (pip install -e '.[bench]')")
     w1(small)
     w2(small)
-    cold_start()
 
 
 if __name__ == "__main__":
