@@ -148,8 +148,8 @@ MUTANTS = [
            "return (c1, s1, 0.0, -s1 * c2, c1 * c2, s2, s1 * s2, c1 * s2, c2)", CHANNELS),
     # --- problem set-up ----------------------------------------------------------
     Mutant("setup-initial-split", PKG + "dynamics/problem.py",
-           "y0[6:9], y0[9:12] = -m1 / M * r, -m1 / M * rdot",
-           "y0[6:9], y0[9:12] = -m2 / M * r, -m1 / M * rdot", CHANNELS),
+           "y0[..., 6:9], y0[..., 9:12] = -m1 / M * r, -m1 / M * rdot",
+           "y0[..., 6:9], y0[..., 9:12] = -m2 / M * r, -m1 / M * rdot", CHANNELS),
     Mutant("setup-debye-compensation", PKG + "dynamics/problem.py",
            "    return q / screening_factor(scenario) if", "    return q if",
            ("tests/test_configurations_radial.py",)),
