@@ -10,6 +10,7 @@ from coulomb_tether import ScenarioError, simulate
 from coulomb_tether.sweep import open_sweep
 from coulomb_tether.sweep.metrics import from_simulation
 from coulomb_tether.sweep.spec import parse
+from _sweep_checks import same_dataset
 
 #: a short radial sweep: 2 x 2 grid, 6 draws (half a day, 121 samples)
 BASE = """
@@ -35,11 +36,7 @@ def serial():
 
 
 def _same(a, b):
-    for var in b.data_vars:
-        if var == "block_done":
-            continue
-        assert a[var].dtype == b[var].dtype, var
-        assert a[var].values.tobytes() == b[var].values.tobytes(), var
+    same_dataset(a, b, coords=False)
 
 
 def test_layout_and_draws(serial):

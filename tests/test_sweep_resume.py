@@ -17,6 +17,7 @@ import pytest
 
 import coulomb_tether as ct
 from coulomb_tether.sweep import open_sweep
+from _sweep_checks import same_dataset
 
 #: 4 x 48 points in 24 blocks of 8; each block a fraction of a second
 SPEC = """
@@ -41,13 +42,7 @@ def reference():
 
 
 def _same(a, b):
-    for var in b.data_vars:
-        if var == "block_done":
-            continue
-        assert a[var].dtype == b[var].dtype, var
-        assert a[var].values.tobytes() == b[var].values.tobytes(), var
-    for name in b.coords:
-        assert np.array_equal(a[name].values, b[name].values), name
+    same_dataset(a, b, coords=True)
 
 
 def _done(store):

@@ -34,7 +34,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import ScenarioError
+from ..errors import ScenarioError, check_count
 
 #: distributions of a draw: name -> (parameter names, check of the parameters)
 DISTRIBUTIONS = {
@@ -136,16 +136,6 @@ def _number(key, value):
     return value
 
 
-def _count(key, value, lo, hi=None):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ScenarioError(key, f"expected a whole number, got {type(value).__name__}",
-                            value)
-    if value < lo or (hi is not None and value > hi):
-        span = f"at least {lo}" if hi is None else f"between {lo} and {hi}"
-        raise ScenarioError(key, f"must be {span}", value)
-    return int(value)
-
-
 def _table(key, value):
     if not isinstance(value, Mapping):
         raise ScenarioError(key, f"expected a table ([{key}] in TOML)", value)
@@ -164,7 +154,7 @@ def _axis(key, value):
                 raise ScenarioError(f"{where}.{k}", "missing required key")
         start, stop = _number(f"{where}.start", value["start"]), \
             _number(f"{where}.stop", value["stop"])
-        num = _count(f"{where}.num", value["num"], 1, MAX_POINTS)
+        num = check_count(f"{where}.num", value["num"], 1, MAX_POINTS)
         if num == 1:
             values = (start,)
         else:
@@ -323,10 +313,10 @@ def parse(spec):
             axis = Axis(key, tuple(int(v) for v in axis.values))
         axes.append(axis)
     draws_table = dict(_table("draws", data.get("draws", {})))
-    count = _count("draws.count", draws_table.pop("count", 1), 1, MAX_POINTS)
+    count = check_count("draws.count", draws_table.pop("count", 1), 1, MAX_POINTS)
     seed = draws_table.pop("seed", None)
     if seed is not None:
-        seed = _count("draws.seed", seed, 0)
+        seed = check_count("draws.seed", seed, 0)
     draws = []
     for key, value in draws_table.items():
         field = scalar_field(f"draws.{key}", key)
@@ -350,7 +340,7 @@ def parse(spec):
     settle = _number("metrics.settle_dL", metrics.get("settle_dL", SETTLE_DL))
     if not settle > 0:
         raise ScenarioError("metrics.settle_dL", "must be positive (m)", settle)
-    batch = _count("batch", data.get("batch", BATCH), 1, 1_000_000)
+    batch = check_count("batch", data.get("batch", BATCH), 1, 1_000_000)
     points = math.prod(len(a.values) for a in axes) * count
     if points > MAX_POINTS:
         raise ScenarioError("grid", f"{points} points is more than {MAX_POINTS}")
