@@ -234,9 +234,9 @@ MUTANTS = [
            OOP),
     Mutant("oop-oscillator-frequency", OOPF, "omega * math.sqrt(w2)", "omega * w2", OOP),
     # --- the engine's tableau (Verner 9(8)) ----------------------------------------
-    Mutant("engine-verner-weight", PKG + "dynamics/tableaus.py",
-           '    9: "0.1274766769992852382560589467488989175618",',
-           '    9: "0.1274766769992852382560589467488989175619",',
+    Mutant("engine-verner-stage", PKG + "dynamics/tableaus.py",
+           '        0: "2.025763914393969636805657604282571047511",',
+           '        0: "2.025763914393969636805657604282571047512",',
            ("tests/test_tableau_verner.py",)),
     Mutant("engine-verner-error-weight", PKG + "dynamics/tableaus.py",
            '    15: "0.04834231373823958314376726739772871714902",',
