@@ -400,9 +400,10 @@ def _pair(v):
 # Simulations (chapters 6, 8, 9)
 # ---------------------------------------------------------------------------
 
-def _states_figure(ds, states):
-    fig, axes = new_figure(len(states), 1, sharex=True)
-    for ax, var in zip(axes[:, 0], states):
+def _stacked_figure(ds, variables):
+    """One panel per variable (states or thrusts), linear and nonlinear, shared time."""
+    fig, axes = new_figure(len(variables), 1, sharex=True)
+    for ax, var in zip(axes[:, 0], variables):
         plot_variable(ds, var, ax=ax)
     axes[0, 0].legend(fontsize="small")
     return fig
@@ -412,14 +413,6 @@ def _charge_figure(scn, ds):
     fig, axes = new_figure(1, 1, height=3.2)
     q_max = scn.control.get("q_max", None)
     charge(ds, reference_q1(scn, ds), ax=axes[0, 0], q_max=q_max)
-    return fig
-
-
-def _thrust_figure(ds, thrusters):
-    fig, axes = new_figure(len(thrusters), 1, sharex=True)
-    for ax, var in zip(axes[:, 0], thrusters):
-        plot_variable(ds, var, ax=ax)
-    axes[0, 0].legend(fontsize="small")
     return fig
 
 
@@ -481,7 +474,7 @@ def _simulation(name, fig_label, what):
     scn, ds, caught = run(name)
     states = _STATES[scn.configuration]
     figs = [Figure(f"{fig_label}a", f"{what}: dL and the angles, linear (solid) and "
-                   "nonlinear (dashed).", _states_figure(ds, states)),
+                   "nonlinear (dashed).", _stacked_figure(ds, states)),
             Figure(f"{fig_label}b", "Charge q1 (both models) and the charge that carries "
                    "the reference product at each instant (dotted).",
                    _charge_figure(scn, ds))]
@@ -489,7 +482,7 @@ def _simulation(name, fig_label, what):
         th = _THRUST[scn.configuration]
         figs.append(Figure(f"{fig_label}c", f"Thrusts {', '.join(th)} of craft 1 along "
                            "its body axes (craft 2: the opposite).",
-                           _thrust_figure(ds, th)))
+                           _stacked_figure(ds, th)))
     rows = [_certificate_row(name, scn),
             _follows_row(name, name, ds, _COUPLED[scn.configuration])]
     return scn, ds, Section(figures=figs, rows=rows, warnings=list(caught))
