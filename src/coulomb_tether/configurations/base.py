@@ -137,6 +137,27 @@ def stack(x, y, z):
     return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
 
 
+def psi_dl_disturbance_entries(l_ref, rate, accel):
+    """The forcing ``d`` of a moving reference for the radial and along-track tethers
+    (Eq. 6.13, 9.19), whose states start ``(psi, psi', dL, dL')``.
+
+    Parameters
+    ----------
+    l_ref : float, m
+    rate : float, m/rad
+        ``L'_ref`` (tau = Omega t).
+    accel : float, m/rad^2
+        ``L''_ref``.
+
+    Returns
+    -------
+    list
+        ``(0, -2 L'_ref/L_ref, 0, -L''_ref, 0, 0)``: the Coriolis drag of the changing
+        length on psi, and the reference acceleration the charge law does not supply.
+    """
+    return [0, -2 * rate / l_ref, 0, -accel, 0, 0]
+
+
 def cartesian_from_spherical(config, q, qdot):
     """Relative position and velocity from (L, a1, a2) and their rates.
 

@@ -14,7 +14,8 @@ from decimal import Decimal, localcontext
 import numpy as np
 
 from .. import constants
-from .base import charge_unit, initial_fields_for, linear_model_of, stack
+from .base import (charge_unit, initial_fields_for, linear_model_of,
+                   psi_dl_disturbance_entries, stack)
 
 name = "radial"
 angles = ("psi", "theta")          #: (coupled, decoupled) angle names
@@ -242,24 +243,8 @@ def linear_entries(l_ref, g, rate=0.0):
     return A0, B, K
 
 
-def disturbance_entries(l_ref, rate, accel):
-    """The state-independent forcing ``d`` of Eq. 6.13 (entries in :data:`states` order).
-
-    Parameters
-    ----------
-    l_ref : float, m
-    rate : float, m/rad
-        ``L'_ref`` (tau = Omega t).
-    accel : float, m/rad^2
-        ``L''_ref``.
-
-    Returns
-    -------
-    list
-        ``(0, -2 L'_ref/L_ref, 0, -L''_ref, 0, 0)``: the Coriolis drag of the changing
-        length on psi, and the reference acceleration the charge law does not supply.
-    """
-    return [0, -2 * rate / l_ref, 0, -accel, 0, 0]
+#: the forcing d of Eq. 6.13 along a moving reference (shared with the other psi-dL tether)
+disturbance_entries = psi_dl_disturbance_entries
 
 
 linear_model = linear_model_of(__name__)
