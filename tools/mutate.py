@@ -242,6 +242,10 @@ MUTANTS = [
            '    15: "0.04834231373823958314376726739772871714902",',
            '    15: "0.04844231373823958314376726739772871714902",',
            ("tests/test_tableau_verner.py",)),
+    Mutant("linear-psi-dl-disturbance", PKG + "configurations/base.py",
+           "    return [0, -2 * rate / l_ref, 0, -accel, 0, 0]",
+           "    return [0, -1 * rate / l_ref, 0, -accel, 0, 0]",
+           ("tests/test_linear_reconfiguration.py",)),
 ]
 
 
