@@ -18,5 +18,5 @@ def test_bench_sweep_small(capsys):
     # a maximum is exact: the sweep's metric and simulate_ensemble's summary agree exactly
     diff = re.search(r"max \|sweep max\|dL\| - ensemble max_abs_tail\| ([-+0-9.e]+) m", out)
     assert diff and float(diff.group(1)) == 0.0, out
-    rates = re.findall(r"([0-9]+) points/s", out)
-    assert len(rates) == 5 and all(float(r) > 0 for r in rates), out
+    rates = re.findall(r" ([0-9]+) points/s(?=\s)", out)   # not the bar line
+    assert len(rates) == 7 and all(float(r) > 0 for r in rates), out

@@ -8,9 +8,8 @@ import pytest
 import coulomb_tether as ct
 from coulomb_tether import ScenarioError, simulate
 from coulomb_tether.sweep import open_sweep
-from coulomb_tether.sweep.metrics import from_simulation
 from coulomb_tether.sweep.spec import parse
-from _sweep_checks import same_dataset
+from _sweep_checks import metrics_from_simulation, same_dataset
 
 #: a short radial sweep: 2 x 2 grid, 6 draws (half a day, 121 samples)
 BASE = """
@@ -69,9 +68,12 @@ def test_point_equals_single_simulate_run(serial):
                ("settling_time", "max_abs_dL", "max_abs_q1", "saturated_time", "final_dL",
                 "final_out_of_plane", "t_stop")}
         # a lane ensemble member is bit for bit its single run (README), so are its metrics
-        want = from_simulation(one, 0.01)
+        want = metrics_from_simulation(one, 0.01)
         for key, value in got.items():
-            assert value == want[key], key
+            if key == "saturated_time":     # a sum, taken in another order
+                assert value == pytest.approx(want[key], rel=1e-13, abs=0.0), key
+            else:
+                assert value == want[key], key
         # and the metrics are what their definitions say, computed here independently
         t, dl = one.time.values, np.abs(one.dL.values)
         assert got["max_abs_dL"] == dl.max()

@@ -7,32 +7,38 @@ result does not depend on the number of threads: parallel equals serial bit for 
 Memory stays bounded: each thread integrates one block of runs at a time into its own
 buffer and observes it there, in compiled code, writing the channels straight into the
 arrays the dataset holds. With ``reduce="summary"`` only the tail of each run is
-observed and reduced to per-run statistics in the kernel, so no history is ever held
-and 1e5 runs need a few blocks of samples in all.
+observed and reduced to per-run statistics in the kernel, and with
+``reduce="metrics"`` each run is reduced to the performance metrics of
+:mod:`coulomb_tether.metrics` (what a sweep records), so no history is ever held and
+1e5 runs need a few blocks of samples in all.
 
 Failure policy: a run that collides, becomes non-finite or fails to integrate does not
 stop the ensemble; its ``status`` and ``message`` record what happened and when, and
 its samples after the event are NaN.
 """
 
+import math
 import numbers
 from collections.abc import Mapping
 
 import numba
 import numpy as np
-import xarray as xr
 
 from ._version import __version__
 from .dynamics import engine as _engine
+from .dynamics import observe as _observe
 from .dynamics.equations import MODELS, to_inertial
 from .dynamics.layout import CONFIG
-from .dynamics.observe import (ANGLE_CODES, NCHAN, STATS, block_size,
-                               integrate_observe_many, outputs)
+from .dynamics.observe import ANGLE_CODES, NCHAN, STATS, block_size, outputs
 from .dynamics.problem import build, initial_offsets
 from .errors import ScenarioError, check_choice, check_count
+from .metrics import RUN_METRICS, SETTLE_DL, final_orbit_start, finish, out_of_plane_angle
 
 #: per-run statistics of ``reduce="summary"`` (over the last ``tail`` of the run)
 SUMMARY = STATS
+#: what each ``reduce`` keeps: the kernel's mode
+_MODES = {"none": _observe.HISTORIES, "summary": _observe.SUMMARY,
+          "metrics": _observe.METRICS}
 
 
 def _as_floats(dotted, values):
@@ -88,8 +94,8 @@ def _check_runs(scenario, arrays, n):
                                 exc.value) from None
 
 
-def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
-                      threads=None, max_bytes=2 * 1024**3, progress=None):
+def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, settle_dL=SETTLE_DL,
+                      chunk=512, threads=None, max_bytes=2 * 1024**3, progress=None):
     """Run the nonlinear model of ``scenario`` for N sets of initial conditions.
 
     Parameters
@@ -99,13 +105,18 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
     initial : dict
         ``{"initial.dL": array (N,), "initial.psi": array (N,), ...}`` in the SI units
         of the [initial] table; keys not given keep the scenario's value.
-    reduce : {"none", "summary"}
+    reduce : {"none", "summary", "metrics"}
         ``"none"``: every run's time histories (dimensions ``run``, ``time``).
         ``"summary"``: per-run statistics only (``stat`` = final value, max |x| and RMS
         over the last ``tail`` fraction of the run, skipping the NaN samples after a
         run stopped; NaN when none is left), bounded memory for any N.
+        ``"metrics"``: the performance metrics of :mod:`coulomb_tether.metrics` per run
+        (settling time, max |dL|, max |q1|, saturated time, final dL, final
+        out-of-plane amplitude), bounded memory for any N.
     tail : float
         Fraction of the run used by the tail statistics (0 < tail <= 1).
+    settle_dL : float, m
+        The settling threshold on |dL| of ``reduce="metrics"``.
     chunk : int
         Runs per call of the compiled kernel: ``progress`` is called after each.
     threads : int, optional
@@ -119,8 +130,8 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
     -------
     xarray.Dataset
         ``run`` dimension; the scenario's output variables (``L``, ``dL``, angles,
-        ``Q``, ``q1``, ``q2``, ``cm_offset``), the varied initial values, and ``status``,
-        ``message``, ``t_stop`` (s) per run.
+        ``Q``, ``q1``, ``q2``, ``cm_offset``) or the metrics, the varied initial
+        values, and ``status``, ``message``, ``t_stop`` (s) per run.
 
     Raises
     ------
@@ -132,48 +143,97 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
     from .scenario import load_scenario
 
     scenario = load_scenario(scenario)
-    if scenario.configuration == "freespace":
-        raise ScenarioError("configuration", "freespace scenarios have no formation "
-                            "dynamics to run; use 'ctether bangbang'", "freespace")
-    check_choice("reduce", reduce, ("none", "summary"))
-    chunk = check_count("chunk", chunk, what="a number of runs per batch")
-    if threads is not None:
-        threads = check_count("threads", threads, hi=numba.config.NUMBA_NUM_THREADS,
-                              what="a number of threads")
+    check_choice("reduce", reduce, tuple(_MODES))
     if isinstance(tail, bool) or not isinstance(tail, numbers.Real) or not 0.0 < tail <= 1.0:
         raise ScenarioError("tail", "must be a number in (0, 1] (fraction of the run)", tail)
     if isinstance(max_bytes, bool) or not isinstance(max_bytes, numbers.Real) \
             or not max_bytes > 0:
         raise ScenarioError("max_bytes", "must be a positive number of bytes", max_bytes)
-    if progress is not None and not callable(progress):
-        raise ScenarioError("progress", "expected a callable or None", progress)
+    problem, arrays, n = _prepare(scenario, initial)
+    if reduce == "none":
+        size = n * problem.tau.size * 8 * len(outputs(problem))
+        if size > max_bytes:
+            raise ScenarioError("reduce", f"{n} runs x {problem.tau.size} samples would "
+                                f"need {size / 1024**3:.1f} GiB; use reduce='summary' or "
+                                "fewer simulation.samples", reduce)
+    raw = _run(scenario, problem, arrays, n, _MODES[reduce], tail, settle_dL, chunk,
+               threads, progress)
+    return _dataset(scenario, problem, arrays, *raw, reduce, tail, settle_dL)
+
+
+def ensemble_metrics(scenario, initial, *, settle_dL=SETTLE_DL, threads=None):
+    """The metrics of :func:`simulate_ensemble` with ``reduce="metrics"`` as plain arrays.
+
+    What a sweep's worker calls: the same runs and bits, without building a dataset
+    (a worker process then never imports xarray).
+
+    Returns
+    -------
+    dict
+        ``{name: array (N,)}`` for every name of
+        :data:`coulomb_tether.metrics.RUN_METRICS`.
+    """
+    from .scenario import load_scenario
+
+    scenario = load_scenario(scenario)
+    problem, arrays, n = _prepare(scenario, initial)
+    stats, status, t_stop, _ = _run(scenario, problem, arrays, n, _observe.METRICS, 1.0,
+                                    settle_dL, 512, threads, None)
+    return finish(stats[0], problem.time, status, t_stop / problem.omega)
+
+
+def _prepare(scenario, initial):
+    if scenario.configuration == "freespace":
+        raise ScenarioError("configuration", "freespace scenarios have no formation "
+                            "dynamics to run; use 'ctether bangbang'", "freespace")
     arrays, n = _initial_arrays(scenario, initial)
     problem = build(scenario)
     if int(problem.p[CONFIG]) not in ANGLE_CODES:
         raise ScenarioError("configuration", "ensembles do not yet observe this "
                             "configuration's angles in compiled code",
                             scenario.configuration)
+    return problem, arrays, n
+
+
+def _run(scenario, problem, arrays, n, mode, tail, settle_dL, chunk, threads, progress):
+    """Every run through the kernel in mode ``mode``; ``(outputs, status, t_stop,
+    n_steps)``: the histories (outputs, runs, samples) or statistics (outputs, runs,
+    k), and per run the status, the nondimensional stop time and the steps."""
+    chunk = check_count("chunk", chunk, what="a number of runs per batch")
+    if threads is not None:
+        threads = check_count("threads", threads, hi=numba.config.NUMBA_NUM_THREADS,
+                              what="a number of threads")
+    if isinstance(settle_dL, bool) or not isinstance(settle_dL, numbers.Real) \
+            or not 0.0 < settle_dL < math.inf:
+        raise ScenarioError("settle_dL", "must be a positive number of metres", settle_dL)
+    if progress is not None and not callable(progress):
+        raise ScenarioError("progress", "expected a callable or None", progress)
     samples = problem.tau.size
     kept = outputs(problem)
-    if reduce == "none" and n * samples * 8 * len(kept) > max_bytes:
-        raise ScenarioError("reduce", f"{n} runs x {samples} samples would need "
-                            f"{n * samples * 8 * len(kept) / 1024**3:.1f} GiB; use "
-                            "reduce='summary' or fewer simulation.samples", reduce)
     base = scenario.to_dict()["initial"]
     m1, m2 = problem.masses
     dynamics = problem.dynamics
     contact = (problem.radii[0] + problem.radii[1]) / problem.l0
     time = problem.time
-    tail_mask = time >= time[-1] * (1.0 - tail) - 1e-9 * time[-1]
-    first_tail = int(np.argmax(tail_mask))      # the mask is a suffix: it holds the last
     rows = np.full(NCHAN, -1, dtype=np.int64)
     for v, (c, _) in enumerate(kept):
         rows[c] = v
+    options = np.array([float(settle_dL), -1.0])
+    if mode == _observe.METRICS:
+        first_tail = final_orbit_start(time, problem.omega)
+        angle = out_of_plane_angle(scenario.configuration)
+        channels = dict((name, c) for c, name in kept)
+        options[1] = -1.0 if angle is None else channels[angle]
+    else:
+        tail_mask = time >= time[-1] * (1.0 - tail) - 1e-9 * time[-1]
+        first_tail = int(np.argmax(tail_mask))  # the mask is a suffix: it holds the last
     # the kernel writes every run's channels straight into the arrays the dataset
-    # holds (one contiguous (runs, samples) or (runs, 3) block per variable)
-    summary = reduce == "summary"
-    hist = np.empty((len(kept), 0 if summary else n, samples))
-    stats = np.empty((len(kept), n if summary else 0, len(SUMMARY)))
+    # holds (one contiguous (runs, samples) or (runs, k) block per variable)
+    hist = np.empty((len(kept), n if mode == _observe.HISTORIES else 0, samples))
+    if mode == _observe.METRICS:
+        stats = np.empty((1, n, len(_observe.METRIC_STATS)))
+    else:
+        stats = np.empty((len(kept), n if mode == _observe.SUMMARY else 0, len(SUMMARY)))
     status = np.zeros(n, dtype=np.int64)
     t_stop = np.zeros(n)
     n_steps = np.zeros(n, dtype=np.int64)
@@ -186,24 +246,25 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, chunk=512,
             k = stop - start
             # all runs of the chunk at once: row i is exactly run i's single-run state
             values = {**base, **{key: arr[start:stop] for key, arr in arrays.items()}}
-            Y0 = np.ascontiguousarray(np.broadcast_to(
+            # a writable copy always: a read-only view (the offsets already (k, 12))
+            # would be another type to numba, and compile the kernel a second time
+            Y0 = np.array(np.broadcast_to(
                 initial_offsets(problem.config, values, problem.l0, problem.omega, m1, m2),
-                (k, 12)))
+                (k, 12)), order="C")
             if dynamics == "inertial":
                 Y0 = to_inertial(0.0, Y0, problem.rn)
             P = np.broadcast_to(problem.p, (k, problem.p.size)).copy()
-            integrate_observe_many(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
-                                   problem.atol, np.full(k, contact), 10_000_000, scales,
-                                   dynamics == "inertial", rows, start, first_tail, summary,
-                                   hist, stats, status[start:stop], t_stop[start:stop],
-                                   n_steps[start:stop], block_size(samples, k, workers),
-                                   workers)
+            _observe.integrate_observe_many(
+                MODELS[dynamics], Y0, P, problem.tau, problem.rtol, problem.atol,
+                np.full(k, contact), 10_000_000, scales, dynamics == "inertial", rows,
+                start, first_tail, mode, options, hist, stats, status[start:stop],
+                t_stop[start:stop], n_steps[start:stop], block_size(samples, k, workers),
+                workers)
             if progress is not None:
                 progress(stop)
     finally:
         _set_threads(previous)
-    results = {name: (stats if summary else hist)[v] for v, (_, name) in enumerate(kept)}
-    return _dataset(scenario, problem, arrays, results, status, t_stop, n_steps, reduce, tail)
+    return (hist if mode == _observe.HISTORIES else stats), status, t_stop, n_steps
 
 
 def _set_threads(threads):
@@ -213,21 +274,31 @@ def _set_threads(threads):
     return previous
 
 
-def _dataset(scenario, problem, arrays, results, status, t_stop, n_steps, reduce, tail):
+def _dataset(scenario, problem, arrays, out, status, t_stop, n_steps, reduce, tail,
+             settle_dL):
+    import xarray as xr
+
     from .simulation import _ATTRS
 
     n = status.size
     coords = {"run": ("run", np.arange(n))}
-    if reduce == "none":
-        dims = ("run", "time")
-        coords["time"] = ("time", problem.time, {"units": "s"})
-    else:
-        dims = ("run", "stat")
-        coords["stat"] = ("stat", list(SUMMARY))
     data = {}
-    for var, values in results.items():
-        unit, long_name = _ATTRS[var]
-        data[var] = (dims, values, {"units": unit, "long_name": long_name})
+    if reduce == "metrics":
+        metrics = finish(out[0], problem.time, status, t_stop / problem.omega)
+        for var in ("settling_time", "max_abs_dL", "max_abs_q1", "saturated_time",
+                    "final_dL", "final_out_of_plane"):
+            _, unit, long_name = RUN_METRICS[var]
+            data[var] = (("run",), metrics[var], {"units": unit, "long_name": long_name})
+    else:
+        if reduce == "none":
+            dims = ("run", "time")
+            coords["time"] = ("time", problem.time, {"units": "s"})
+        else:
+            dims = ("run", "stat")
+            coords["stat"] = ("stat", list(SUMMARY))
+        for v, (_, var) in enumerate(outputs(problem)):
+            unit, long_name = _ATTRS[var]
+            data[var] = (dims, out[v], {"units": unit, "long_name": long_name})
     for key, values in arrays.items():
         unit = "m" if key.startswith("dL") else "rad"
         unit = f"{unit}/s" if key.endswith("_rate") else unit
@@ -243,4 +314,6 @@ def _dataset(scenario, problem, arrays, results, status, t_stop, n_steps, reduce
     attrs = {"scenario": scenario.to_toml(), "coulomb_tether_version": __version__,
              "configuration": scenario.configuration, "reduce": reduce,
              "tail_fraction": tail, "omega": problem.omega}
+    if reduce == "metrics":
+        attrs["settle_dL"] = float(settle_dL)
     return xr.Dataset(data, coords=coords, attrs=attrs)

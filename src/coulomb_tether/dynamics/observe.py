@@ -127,6 +127,21 @@ ANGLE_CODES = (0, 1, 2)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def separation(Y, o):
+    """``(L, L')``, nondimensional, of the state at offset ``o`` of the flat states ``Y``.
+
+    The norm of the relative vector in the chief's axes: the same length as in the Hill
+    axes of the centre of mass (a rotation keeps it), without the rounding of the
+    projection. The one computation of L and L' for every observer and reduction, so
+    a reduction's dL and charge are the bits of the channels.
+    """
+    rx, ry, rz = Y[o] - Y[o + 6], Y[o + 1] - Y[o + 7], Y[o + 2] - Y[o + 8]
+    vx, vy, vz = Y[o + 3] - Y[o + 9], Y[o + 4] - Y[o + 10], Y[o + 5] - Y[o + 11]
+    L = math.sqrt(rx * rx + ry * ry + rz * rz)
+    return L, (rx * vx + ry * vy + rz * vz) / L
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _geometry(Y, begin, count, Rn, w1, w2, l0, code, T):
     """Samples ``begin..count-1`` of the states ``Y`` (samples x 12, flat): L, L'
     (nondimensional, into rows 0 and 1 of ``T``), the angles (rows 2, 3) and the
@@ -162,8 +177,7 @@ def _geometry(Y, begin, count, Rn, w1, w2, l0, code, T):
         xr = rx * orx + ry * ory + rz * orz
         yr = rx * otx + ry * oty + rz * otz
         zr = rx * ohx + ry * ohy + rz * ohz
-        T[0, j] = math.sqrt(xr * xr + yr * yr + zr * zr)
-        T[1, j] = (rx * vx + ry * vy + rz * vz) / math.sqrt(rx * rx + ry * ry + rz * rz)
+        T[0, j], T[1, j] = separation(Y, o)
         a1, a2 = angles(code, xr, yr, zr)
         T[2, j] = a1
         T[3, j] = a2
@@ -258,8 +272,16 @@ def block_size(samples, runs, threads, n=12, cap=64):
     return int(max(1, min(b, BLOCK_BYTES // (samples * n * 8))))
 
 
-#: statistics of :func:`integrate_observe_many` with ``summary``, in this order
+#: what :func:`integrate_observe_many` keeps of each run
+HISTORIES, SUMMARY, METRICS = 0, 1, 2
+#: statistics of mode :data:`SUMMARY`, per kept channel, in this order
 STATS = ("final", "max_abs_tail", "rms_tail")
+#: statistics of mode :data:`METRICS`, per run, in this order (SI units): the index of
+#: the last sample with |dL| above the threshold (-1: none), max |dL| (m), max |q1| (C),
+#: the time the charge was clipped (s), the final dL (m) and the largest |decoupled
+#: angle| from sample ``first_tail`` on (rad)
+METRIC_STATS = ("last_over", "max_abs_dL", "max_abs_q1", "saturated_time", "final_dL",
+                "final_out_of_plane")
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -281,19 +303,65 @@ def _summarise(T, c, count, first_tail, samples, stats, v, k):
     stats[v, k, 2] = math.sqrt(ss / m) if m > 0 else np.nan
 
 
+@njit(cache=True, error_model="numpy")
+def _metrics(tau, Y, count, p, l0, q0, omega, settle_dL, out):
+    """The charge-channel :data:`METRIC_STATS` (all but the angle) of one run from its
+    samples ``0..count-1`` into ``out``, without the Hill frame: dL and q1 are the bits
+    of :func:`observe_series`'s channels (the same :func:`separation` and law).
+
+    NaN samples are skipped, as ``numpy.nanmax`` does; a clipped sample counts for the
+    interval up to the next sample; the final dL is NaN when the run stopped early.
+    """
+    samples = tau.size
+    flat = Y.reshape(Y.size)
+    last = -1
+    mdl = -1.0
+    mq = -1.0
+    sat = 0.0
+    dl = np.nan
+    for j in range(count):
+        L, Ld = separation(flat, 12 * j)
+        lr, _, _ = reference_state(tau[j], p)
+        Qn, saturated = commanded_charge(tau[j], L, Ld, p)
+        dl = (L - lr) * l0
+        d = abs(dl)
+        if d > settle_dL:
+            last = j
+        if d == d:
+            mdl = max(mdl, d)
+        q = math.sqrt(abs(Qn * q0))
+        if q == q:
+            mq = max(mq, q)
+        if saturated and j < samples - 1:
+            sat += tau[j + 1] - tau[j]
+    out[0] = last
+    out[1] = mdl if mdl >= 0.0 else np.nan
+    out[2] = mq if mq >= 0.0 else np.nan
+    out[3] = sat / omega
+    out[4] = dl if count == samples else np.nan
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales,
-                           inertial, rows, first, first_tail, summary, hist, stats, status,
-                           t_stop, n_steps, block, workers):
+                           inertial, rows, first, first_tail, mode, options, hist, stats,
+                           status, t_stop, n_steps, block, workers):
     """Integrate each run and observe its samples, in parallel over blocks of runs.
 
-    ``scales`` is ``(m1, m2, l0, q0, omega)`` (kg, kg, m, C^2, rad/s). Channel c of
-    :data:`CHANNELS` goes to output row ``rows[c]`` (-1: not kept). Run k of this call
-    is row ``first + k`` of the outputs: ``hist`` (outputs, runs, samples) receives the
-    time histories, in SI units, NaN after a run stopped; with ``summary``, ``stats``
-    (outputs, runs, 3) receives the :data:`STATS` over samples ``first_tail..`` instead,
-    and no history is kept. ``inertial`` says the states are inertial (converted
-    before observing). ``status``, ``t_stop``, ``n_steps`` are this call's (runs,).
+    ``scales`` is ``(m1, m2, l0, q0, omega)`` (kg, kg, m, C^2, rad/s). Run k of this
+    call is row ``first + k`` of the outputs. What is kept depends on ``mode``:
+
+    - :data:`HISTORIES`: channel c of :data:`CHANNELS` goes to row ``rows[c]`` (-1: not
+      kept) of ``hist`` (outputs, runs, samples), the time histories in SI units, NaN
+      after a run stopped;
+    - :data:`SUMMARY`: ``stats`` (outputs, runs, 3) receives the :data:`STATS` of each
+      kept channel over samples ``first_tail..``; only those samples are observed;
+    - :data:`METRICS`: ``stats`` (1, runs, 6) receives the :data:`METRIC_STATS`, with
+      ``options = (settle_dL (m), channel of the decoupled angle or -1)`` and the angle's
+      statistic over samples ``first_tail..``; only those samples are put in the Hill
+      frame.
+
+    ``inertial`` says the states are inertial (converted before observing). ``status``,
+    ``t_stop``, ``n_steps`` are this call's (runs,).
 
     Each block of ``block`` runs is one :func:`coulomb_tether.dynamics.engine.integrate_batch`
     (runs side by side in vector lanes); every run's result is the one it gets alone, so
@@ -315,12 +383,12 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
                             max_steps, buf[:hi - lo], status[lo:hi], t_stop[lo:hi],
                             n_steps[lo:hi])
             _observe_block(buf, lo, hi, t_eval, P, scales, inertial, rows, first,
-                           first_tail, summary, hist, stats, status, t_stop, T, rel)
+                           first_tail, mode, options, hist, stats, status, t_stop, T, rel)
 
 
 @njit(cache=True, error_model="numpy")
 def _observe_block(buf, lo, hi, t_eval, P, scales, inertial, rows, first, first_tail,
-                   summary, hist, stats, status, t_stop, T, rel):
+                   mode, options, hist, stats, status, t_stop, T, rel):
     """Observe runs ``lo..hi-1``, integrated into ``buf``, into the outputs."""
     n_samples = t_eval.size
     for k in range(lo, hi):
@@ -330,19 +398,33 @@ def _observe_block(buf, lo, hi, t_eval, P, scales, inertial, rows, first, first_
             while count < n_samples and t_eval[count] <= t_stop[k]:
                 count += 1
         # the statistics need the tail alone: the rest is never observed
-        begin = min(first_tail, count) if summary else 0
+        begin = min(first_tail, count) if mode == SUMMARY else 0
         Y = buf[k - lo]
         if inertial:
             for j in range(begin, count):
                 inertial_to_relative_sample(t_eval[j], Y[j], P[k, RN], rel)
                 Y[j, :] = rel
+        if mode == METRICS:
+            out = stats[0, first + k]
+            _metrics(t_eval, Y, count, P[k], scales[2], scales[3], scales[4], options[0],
+                     out)
+            c = int(options[1])
+            out[5] = np.nan         # no decoupled angle, or a run that stopped early
+            if c >= 0 and count == n_samples:
+                observe_series(t_eval, Y, first_tail, count, P[k], scales[0], scales[1],
+                               scales[2], scales[3], scales[4], T)
+                mx = 0.0
+                for j in range(first_tail, count):
+                    mx = max(mx, abs(T[c, j]))
+                out[5] = mx
+            continue
         observe_series(t_eval, Y, begin, count, P[k], scales[0], scales[1], scales[2],
                        scales[3], scales[4], T)
         for c in range(NCHAN):
             v = rows[c]
             if v < 0:
                 continue
-            if summary:
+            if mode == SUMMARY:
                 _summarise(T, c, count, first_tail, n_samples, stats, v, first + k)
             else:
                 for j in range(count):

@@ -3,8 +3,9 @@
 Execution
 ---------
 Each block (:mod:`coulomb_tether.sweep.points`) is one task, :func:`run_task`: a
-lane ensemble (:func:`coulomb_tether.simulate_ensemble`, one numba thread) per
-template in it, reduced to the per-point metrics. The calling process is the only
+lane ensemble per template in it (:func:`coulomb_tether.ensemble.ensemble_metrics`,
+one numba thread), reduced to the per-point metrics in the kernel as each run
+finishes: no time history is held, and a worker imports no xarray. The calling process is the only
 writer of the store: it collects results as tasks finish and writes each block, so
 workers need no access to the output folder (a remote Dask cluster need not share a
 file system) and no two writers ever touch one chunk.
@@ -13,16 +14,20 @@ Workers:
 
 - ``workers=1``: in this process, no pool;
 - ``workers=N`` (default: the usable cores): ``N`` local worker processes
-  (:class:`concurrent.futures.ProcessPoolExecutor`, ``spawn`` start). Chosen over an
-  embedded ``distributed.LocalCluster`` because it starts no scheduler, opens no
-  network port and starts in about the time of the imports, which matters for the
-  short sweeps of a laptop; the task function is the same, so a sweep gives the same
-  bits wherever it runs;
+  (:class:`concurrent.futures.ProcessPoolExecutor`). Chosen over an embedded
+  ``distributed.LocalCluster`` because it starts no scheduler and opens no network
+  port, which matters for the short sweeps of a laptop; the task function is the
+  same, so a sweep gives the same bits wherever it runs. The workers start before the
+  spec is planned, so that they import while this process draws the points, and are
+  forked from a fork server that has loaded the package once (:mod:`._worker`;
+  ``spawn`` where there is no fork server): a worker then starts in a fraction of
+  the time of the imports;
 - ``client=`` a :class:`distributed.Client` (CLI: ``--scheduler ADDRESS``): the tasks
   go to that cluster; a task whose worker dies is run again by Dask elsewhere.
 """
 
 import concurrent.futures
+import contextlib
 import math
 import multiprocessing
 import numbers
@@ -31,14 +36,7 @@ import os
 import numpy as np
 
 from ..errors import ScenarioError
-from .metrics import METRICS, from_ensemble, hurwitz_verdict
-from .points import Plan
-from .spec import parse
-from .store import Store, with_messages
-
-
-#: most runs whose time histories a task holds at once
-RUNS = 512
+from .metrics import METRICS, hurwitz_verdict
 
 
 def run_task(task, threads=1):
@@ -50,7 +48,7 @@ def run_task(task, threads=1):
     threads : int
         numba threads of each ensemble (1: the workers are the parallelism).
     """
-    from ..ensemble import simulate_ensemble
+    from ..ensemble import ensemble_metrics
 
     size = math.prod(task.shape)
     out = {name: np.empty(size, dtype=dtype) for name, (dtype, _, _) in METRICS.items()}
@@ -58,29 +56,31 @@ def run_task(task, threads=1):
         if not initial:                 # nothing varies in [initial]: the template's own
             dL = scenario.initial.dL
             initial = {"initial.dL": np.full(positions.size, dL)}
-        # histories of at most RUNS runs at a time: a block along wide initial.* axes
-        # may hold many more points than ``batch``; a run's bits do not depend on it
-        for lo in range(0, positions.size, RUNS):
-            part = {k: v[lo:lo + RUNS] for k, v in initial.items()}
-            ds = simulate_ensemble(scenario, part, threads=threads)
-            for name, values in from_ensemble(ds, task.settle_dL).items():
-                out[name][positions[lo:lo + RUNS]] = values
+        metrics = ensemble_metrics(scenario, initial, settle_dL=task.settle_dL,
+                                   threads=threads)
+        for name, values in metrics.items():
+            out[name][positions] = values
         out["hurwitz"][positions] = hurwitz_verdict(scenario)
     return {name: values.reshape(task.shape) for name, values in out.items()}
 
 
-def _exit_with_parent(parent):
+def _exit_with_parent(lifeline):
     """Worker initializer: end this process when the sweep's process is gone.
 
-    A killed parent (kill -9) cannot stop its pool; without this its workers would
-    live on, orphaned, holding their cores.
+    A killed sweep (kill -9) cannot stop its pool; without this its workers would live
+    on, orphaned, holding their cores. ``lifeline`` is the read end of a pipe whose
+    write end only the sweep's process holds: the read returns (end of file) when the
+    kernel closes that end, however the process ended. (Neither the parent pid, which
+    a fork server's workers do not have, nor the fork server, which lives as long as
+    its workers, would do.)
     """
     import threading
-    import time
 
     def watch():
-        while os.getppid() == parent:
-            time.sleep(0.5)
+        try:
+            lifeline.recv()
+        except (EOFError, OSError):
+            pass
         os._exit(1)
 
     threading.Thread(target=watch, daemon=True, name="ctether-parent-watch").start()
@@ -108,7 +108,42 @@ def _check_options(workers, client, progress):
         raise ScenarioError("progress", "expected a callable or None", progress)
 
 
-def _results(tasks, workers, client):
+def _context():
+    """The fork server with the workers' modules preloaded, else ``spawn`` (never a
+    plain fork: this process may hold numba's threads)."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["coulomb_tether.sweep._worker"])
+        return context
+    return multiprocessing.get_context("spawn")
+
+
+def _started():
+    return os.getpid()
+
+
+@contextlib.contextmanager
+def _pool(workers):
+    """``workers`` local processes, started now (None for one: this process)."""
+    if workers is None or workers == 1:
+        yield None
+        return
+    context = _context()
+    lifeline, keep = context.Pipe(duplex=False)
+    pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                                  initializer=_exit_with_parent,
+                                                  initargs=(lifeline,))
+    try:
+        for _ in range(workers):     # the pool starts a process per waiting task
+            pool.submit(_started)
+        yield pool
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+        lifeline.close()
+        keep.close()
+
+
+def _results(tasks, pool, client):
     """``(task, result)`` pairs as tasks finish."""
     if not tasks:
         return
@@ -119,22 +154,17 @@ def _results(tasks, workers, client):
         for future, result in as_completed(futures, with_results=True):
             yield futures[future], result
         return
-    if workers == 1:
+    if pool is None:
         for t in tasks:
             yield t, run_task(t)
         return
-    context = multiprocessing.get_context("spawn")   # fork after numba threads is unsafe
-    with concurrent.futures.ProcessPoolExecutor(max_workers=min(workers, len(tasks)),
-                                                mp_context=context,
-                                                initializer=_exit_with_parent,
-                                                initargs=(os.getpid(),)) as pool:
-        futures = {pool.submit(run_task, t): t for t in tasks}
-        try:
-            for future in concurrent.futures.as_completed(futures):
-                yield futures[future], future.result()
-        finally:
-            for future in futures:
-                future.cancel()
+    futures = {pool.submit(run_task, t): t for t in tasks}
+    try:
+        for future in concurrent.futures.as_completed(futures):
+            yield futures[future], future.result()
+    finally:
+        for future in futures:
+            future.cancel()
 
 
 def sweep(spec, *, out=None, workers=None, client=None, progress=None):
@@ -173,10 +203,19 @@ def sweep(spec, *, out=None, workers=None, client=None, progress=None):
         nothing written.
     """
     _check_options(workers, client, progress)
-    spec, template = parse(spec)
-    plan = Plan(spec, template)
     if workers is None and client is None:
         workers = _local_cores()
+    with _pool(None if client is not None else workers) as pool:
+        return _sweep(spec, out, pool, client, progress)
+
+
+def _sweep(spec, out, pool, client, progress):
+    from .points import Plan
+    from .spec import parse
+    from .store import Store
+
+    spec, template = parse(spec)
+    plan = Plan(spec, template)
     store = None
     if out is not None:
         if not isinstance(out, (str, os.PathLike)) or not os.fspath(out):
@@ -198,7 +237,7 @@ def sweep(spec, *, out=None, workers=None, client=None, progress=None):
     if progress is not None:
         progress(finished, total)
     tasks = [plan.task(b) for b in plan.blocks if b.index not in done]
-    for task, result in _results(tasks, workers, client):
+    for task, result in _results(tasks, pool, client):
         if store is not None:
             store.write(task.block, result)
         else:
@@ -215,7 +254,7 @@ def sweep(spec, *, out=None, workers=None, client=None, progress=None):
 
 
 def _in_memory(plan, arrays):
-    from .store import _skeleton
+    from .store import _skeleton, with_messages
 
     skeleton = _skeleton(plan)
     dims = tuple(a.key for a in plan.spec.axes) + ("draw",)
