@@ -35,7 +35,7 @@ Status codes returned by the kernels (:data:`STATUS`):
 import numpy as np
 from numba import njit, prange
 
-from .equations import LANES, lean, rhs, rhs_relative_lanes
+from .equations import LANES, MODELS, lean, rhs, rhs_linear, rhs_relative_lanes
 from .layout import NLEAN
 from .tableaus import N_STAGES, N_STAGES_DENSE, verner98
 
@@ -50,6 +50,16 @@ _ND = N_STAGES_DENSE            # 21: stages 17..20 complete the interpolant
 _EXPONENT = 1.0 / 9.0
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+
+#: the two compilations of the stepper (:func:`_step_batch`), by the right-hand sides
+#: it holds: ``LEAN`` the charge-only relative lanes (:func:`_rhs_lean`) and the
+#: constant-coefficient linear model, all a charge-only ``simulate`` needs; ``ANY``
+#: every model, on the lean lanes when the whole batch allows. Each is compiled on
+#: first use, so a charge-only scenario never compiles the general right-hand side.
+#: LEAN is None because numba prunes a branch at compile time on an argument that is
+#: None (``if kind is LEAN``), and on no other argument value.
+LEAN, ANY = None, 1
+_LINEAR = MODELS["linear"]
 
 
 def _terms(rows):
@@ -92,19 +102,48 @@ def _rhs_lean(Y, PL, K, off, S, lo, hi):
 
 
 @njit(cache=True, error_model="numpy")
-def _rhs_lanes_general(model, T, Y, P, run, n, S, K, off, lo, hi, ys, dys):
-    """Any model, lane by lane through the single-run :func:`rhs` (one call site, so
-    the general right-hand side is compiled once).
+def _rhs_lanes_general(kind, model, T, Y, P, run, n, S, K, off, lo, hi, ys, dys):
+    """Model ``model``, lane by lane through the single-run right-hand side: :func:`rhs`
+    (every model, once: one call site), or in the :data:`LEAN` stepper the linear
+    model's alone.
 
     For charge-only problems it gives the bits of :func:`_rhs_lean` (the same
-    expressions in the same order), so :func:`_start` uses it for every model.
+    expressions in the same order).
     """
     for l in range(lo, hi):
         for i in range(n):
             ys[i] = Y[i * S + l]
-        rhs(model, T[l], ys, P[run[l]], dys)
+        if kind is LEAN:
+            rhs_linear(T[l], ys, P[run[l]], dys)
+        else:
+            rhs(model, T[l], ys, P[run[l]], dys)
         for i in range(n):
             K[off + i * S + l] = dys[i]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _lanes_rhs(kind, lean_batch, model, T, Y, P, PL, run, n, S, K, off, lo, hi, ys, dys):
+    """The right-hand side of lanes ``lo..hi-1`` into ``K[off:]``: the stages' (inlined)."""
+    if lean_batch:
+        _rhs_lean(Y, PL, K, off, S, lo, hi)
+    else:
+        _rhs_lanes_general(kind, model, T, Y, P, run, n, S, K, off, lo, hi, ys, dys)
+
+
+@njit(cache=True, error_model="numpy")
+def _rhs_lean_lane(Y, PL, K, off, S, l):
+    """:func:`_rhs_lean` of lane ``l`` alone, as a call: a run's start is not hot, and
+    :func:`_start`'s two evaluations inlined (each vectorised twice) took 7 s to compile."""
+    rhs_relative_lanes(Y, PL, K, off, S, l, l + 1)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _lane_rhs(kind, lean_batch, model, T, Y, P, PL, run, n, S, K, off, l, ys, dys):
+    """The right-hand side of lane ``l`` into ``K[off:]``: :func:`_start`'s."""
+    if lean_batch:
+        _rhs_lean_lane(Y, PL, K, off, S, l)
+    else:
+        _rhs_lanes_general(kind, model, T, Y, P, run, n, S, K, off, l, l + 1, ys, dys)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -155,8 +194,8 @@ def _distance(x1, y1, z1, x2, y2, z2):
 
 
 @njit(cache=True, error_model="numpy")
-def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS, t, h,
-           run, steps, k_next, rejected, n, S, out, ys, dys):
+def _start(kind, l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS,
+           t, h, run, steps, k_next, rejected, n, S, out, ys, dys):
     """Load run ``r`` into lane ``l``: state, f(t0, y0) into K[0], the initial step."""
     t0 = t_eval[0]
     t_end = t_eval[-1]
@@ -173,7 +212,7 @@ def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS,
     rejected[l] = 0
     TS[l] = t0
     # np.int64(0), not 0: a literal argument compiles the callee a second time
-    _rhs_lanes_general(model, TS, Y, P, run, n, S, K, np.int64(0), l, l + 1, ys, dys)
+    _lane_rhs(kind, lean_batch, model, TS, Y, P, PL, run, n, S, K, np.int64(0), l, ys, dys)
     # initial step (Hairer, Norsett & Wanner, II.4)
     d0 = 0.0
     d1 = 0.0
@@ -189,7 +228,7 @@ def _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS,
     for i in range(n):
         YT[i * S + l] = Y[i * S + l] + h0 * K[i * S + l]
     TS[l] = t0 + h0
-    _rhs_lanes_general(model, TS, YT, P, run, n, S, K, n * S, l, l + 1, ys, dys)
+    _lane_rhs(kind, lean_batch, model, TS, YT, P, PL, run, n, S, K, n * S, l, ys, dys)
     d2 = 0.0
     for i in range(n):
         sc = atol + abs(Y[i * S + l]) * rtol
@@ -233,6 +272,15 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     status, t_stop, n_steps : (runs,) arrays
         Receive each run's status code (:data:`STATUS`), final time and accepted steps.
     """
+    _step_batch(ANY, model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
+                t_stop, n_steps)
+
+
+@njit(cache=True, error_model="numpy")
+def _step_batch(kind, model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
+                t_stop, n_steps):
+    """The stepper of :func:`integrate_batch`, compiled for the right-hand sides of
+    ``kind`` (:data:`LEAN`: ``model`` is the linear model or every run is lean)."""
     runs, n = Y0.shape
     S = min(LANES, runs)          # lanes of this batch (the stride of its arrays)
     m = n * S
@@ -282,8 +330,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                         out[r, k, i] = Y0[r, i]
                 status[r], t_stop[r], n_steps[r] = 0, t_eval[0], 0
                 continue
-            _start(l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL, TS, t,
-                   h, run, steps, k_next, rejected, n, S, out, ys, dys)
+            _start(kind, l, r, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT, K, PL,
+                   TS, t, h, run, steps, k_next, rejected, n, S, out, ys, dys)
             active[l] = True
 
     while True:
@@ -306,8 +354,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                 status[r], t_stop[r], n_steps[r] = code, t[l], steps[l]
                 active[l] = False
                 if next_run < runs:
-                    _start(l, next_run, model, lean_batch, Y0, P, t_eval, rtol, atol, Y,
-                           YT, K, PL, TS, t, h, run, steps, k_next, rejected, n, S, out,
+                    _start(kind, l, next_run, model, lean_batch, Y0, P, t_eval, rtol, atol,
+                           Y, YT, K, PL, TS, t, h, run, steps, k_next, rejected, n, S, out,
                            ys, dys)
                     next_run += 1
                     active[l] = True
@@ -336,11 +384,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                 c = C[s]
                 for l in range(S):
                     TS[l] = t[l] + c * h[l]
-            if lean_batch:
-                _rhs_lean(YT, PL, K, s * m, S, 0, S)
-            else:
-                _rhs_lanes_general(model, TS, YT, P, run, n, S, K, s * m, np.int64(0), S, ys,
-                                   dys)
+            _lanes_rhs(kind, lean_batch, model, TS, YT, P, PL, run, n, S, K, s * m,
+                       np.int64(0), S, ys, dys)
             if s == _NS:
                 for k in range(m):
                     YN[k] = YT[k]
@@ -379,8 +424,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
                         status[r], t_stop[r], n_steps[r] = 2, t[l], steps[l] - 1
                         active[l] = False
                         if next_run < runs:
-                            _start(l, next_run, model, lean_batch, Y0, P, t_eval, rtol,
-                                   atol, Y, YT, K, PL, TS, t, h, run, steps, k_next,
+                            _start(kind, l, next_run, model, lean_batch, Y0, P, t_eval,
+                                   rtol, atol, Y, YT, K, PL, TS, t, h, run, steps, k_next,
                                    rejected, n, S, out, ys, dys)
                             next_run += 1
                             active[l] = True
@@ -465,29 +510,51 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
             # the run is over: the lane takes the next one
             active[l] = False
             if next_run < runs:
-                _start(l, next_run, model, lean_batch, Y0, P, t_eval, rtol, atol, Y, YT,
-                       K, PL, TS, t, h, run, steps, k_next, rejected, n, S, out, ys, dys)
+                _start(kind, l, next_run, model, lean_batch, Y0, P, t_eval, rtol, atol, Y,
+                       YT, K, PL, TS, t, h, run, steps, k_next, rejected, n, S, out, ys,
+                       dys)
                 next_run += 1
                 active[l] = True
 
 
-@njit(cache=True, error_model="numpy")
 def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
     """Integrate one run: :func:`integrate_batch` with a batch of one.
 
     ``y0`` (n,), ``p`` (n_params,), ``contact`` a float, ``out`` (len(t_eval), n).
+    The linear model and charge-only relative runs (``lean(p)``) go to the :data:`LEAN`
+    stepper, any other run to the :data:`ANY` one; both give every run the bits
+    :func:`integrate_batch` gives it.
 
     Returns
     -------
     (status, t_stop, n_steps)
     """
+    lean_run = model == _LINEAR or (model == MODELS["relative"] and lean(p))
+    kernel = _integrate_lean if lean_run else _integrate_any
+    return kernel(model, y0, p, t_eval, rtol, atol, contact, max_steps, out)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _integrate_one(kind, model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
     status = np.zeros(1, np.int64)
     t_stop = np.zeros(1)
     n_steps = np.zeros(1, np.int64)
-    integrate_batch(model, y0.reshape((1, y0.size)), p.reshape((1, p.size)), t_eval, rtol,
-                    atol, np.full(1, contact), max_steps,
-                    out.reshape((1, out.shape[0], out.shape[1])), status, t_stop, n_steps)
+    _step_batch(kind, model, y0.reshape((1, y0.size)), p.reshape((1, p.size)), t_eval, rtol,
+                atol, np.full(1, contact), max_steps,
+                out.reshape((1, out.shape[0], out.shape[1])), status, t_stop, n_steps)
     return status[0], t_stop[0], n_steps[0]
+
+
+@njit(cache=True, error_model="numpy")
+def _integrate_lean(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
+    """:func:`integrate` on the :data:`LEAN` stepper (the caller checked that it applies)."""
+    return _integrate_one(LEAN, model, y0, p, t_eval, rtol, atol, contact, max_steps, out)
+
+
+@njit(cache=True, error_model="numpy")
+def _integrate_any(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
+    """:func:`integrate` on the :data:`ANY` stepper."""
+    return _integrate_one(ANY, model, y0, p, t_eval, rtol, atol, contact, max_steps, out)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")

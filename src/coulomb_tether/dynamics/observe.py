@@ -91,6 +91,12 @@ def atan2(y, x):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def radial_angles(x, y, z):
+    """The radial configuration's (psi, theta) of :func:`angles` (code 0)."""
+    return atan2(y, x), atan2(-z, math.sqrt(x * x + y * y))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def angles(code, x, y, z):
     """Exact (a1, a2) of configuration ``code`` from the relative vector (Hill axes).
 
@@ -98,7 +104,7 @@ def angles(code, x, y, z):
     (a test holds them equal). Code 0, radial: 3-2-1 angles of Eq. 4.9.
     """
     if code == 0.0:
-        return atan2(y, x), atan2(-z, math.sqrt(x * x + y * y))
+        return radial_angles(x, y, z)
     if code == 1.0:      # along-track 3-1 angles: r = L (-s psi c phi, c psi c phi, s phi)
         return atan2(-x, y), atan2(z, math.sqrt(x * x + y * y))
     if code == 2.0:      # orbit-normal 2-1 angles: r = L (s th c phi, -s phi, c th c phi)
@@ -126,8 +132,8 @@ def body_axes(code, a1, a2):
 ANGLE_CODES = (0, 1, 2)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _geometry(Y, begin, count, Rn, w1, w2, l0, code, T):
+@njit(cache=True, error_model="numpy")
+def _geometry(kind, Y, begin, count, Rn, w1, w2, l0, code, T):
     """Samples ``begin..count-1`` of the states ``Y`` (samples x 12, flat): L, L'
     (nondimensional, into rows 0 and 1 of ``T``), the angles (rows 2, 3) and the
     centre-of-mass offset (m, row 7).
@@ -138,7 +144,10 @@ def _geometry(Y, begin, count, Rn, w1, w2, l0, code, T):
     instructions over samples; vector and scalar code give
     the same bits (no fast-math: no reassociation, no contraction). The state's
     stride is the literal 12: with a run-time stride LLVM vectorises only for a
-    stride of 1 and runs the scalar loop (measured: 1.7x slower).
+    stride of 1 and runs the scalar loop (measured: 1.7x slower). A call, not inlined,
+    and compiled for ``kind`` (:data:`CHARGE_ONLY`: the radial angles alone): numba
+    inlines a function by copying its IR, and the copies of this loop with every
+    configuration's angles were 4 of the 11 s of the observer's compilation.
     """
     for j in range(begin, count):
         o = 12 * j
@@ -164,10 +173,21 @@ def _geometry(Y, begin, count, Rn, w1, w2, l0, code, T):
         zr = rx * ohx + ry * ohy + rz * ohz
         T[0, j] = math.sqrt(xr * xr + yr * yr + zr * zr)
         T[1, j] = (rx * vx + ry * vy + rz * vz) / math.sqrt(rx * rx + ry * ry + rz * rz)
-        a1, a2 = angles(code, xr, yr, zr)
+        if kind is CHARGE_ONLY:
+            a1, a2 = radial_angles(xr, yr, zr)
+        else:
+            a1, a2 = angles(code, xr, yr, zr)
         T[2, j] = a1
         T[3, j] = a2
         T[7, j] = math.sqrt(cx * cx + cy * cy + cz * cz) * l0
+
+
+#: the two compilations of the observer (:func:`_observe_series`): ``CHARGE_ONLY`` for
+#: configurations without thrusters (radial: the thrust channels are zero, and the
+#: thrust laws are not compiled), ``ANY_CONFIG`` for any configuration code.
+#: CHARGE_ONLY is None: numba prunes a branch at compile time on an argument that is
+#: None (``if kind is CHARGE_ONLY``), and on no other argument value.
+CHARGE_ONLY, ANY_CONFIG = None, 1
 
 
 @njit(cache=True, error_model="numpy")
@@ -176,13 +196,20 @@ def observe_series(tau, Y, begin, count, p, m1, m2, l0, q0, omega, T):
 
     ``tau`` (samples,) are the sample times, ``Y`` (samples, 12) the relative-form
     states (C-contiguous); ``T`` receives every channel of :data:`CHANNELS` in SI units (row c is
-    channel c). The one observer of single runs (:func:`observe`) and ensembles
-    (:func:`integrate_observe_many`), so both give the same bits.
+    channel c), for any configuration. The one observer of single runs (:func:`observe`)
+    and ensembles (:func:`integrate_observe_many`), so both give the same bits.
     """
+    _observe_series(ANY_CONFIG, tau, Y, begin, count, p, m1, m2, l0, q0, omega, T)
+
+
+@njit(cache=True, error_model="numpy")
+def _observe_series(kind, tau, Y, begin, count, p, m1, m2, l0, q0, omega, T):
+    """:func:`observe_series` compiled for ``kind`` (:data:`CHARGE_ONLY`: ``p[CONFIG]`` is
+    0, a compile-time constant :data:`CHARGE_ONLY` or :data:`ANY_CONFIG`)."""
     M = m1 + m2
     code = p[CONFIG]
     flat = Y.reshape(Y.size)
-    _geometry(flat, begin, count, p[RN], m1 / M, m2 / M, l0, code, T)
+    _geometry(kind, flat, begin, count, p[RN], m1 / M, m2 / M, l0, code, T)
     for j in range(begin, count):
         L = T[0, j]
         lr, lrd, _ = reference_state(tau[j], p)
@@ -198,14 +225,30 @@ def observe_series(tau, Y, begin, count, p, m1, m2, l0, q0, omega, T):
         T[11, j] = lr * l0
         T[12, j] = lrd * l0 * omega
         T[13, j] = 1.0 if saturated else 0.0
+    # here, not in an inlined helper: numba prunes this branch before it inlines the
+    # callees, so a charge-only observer never copies nor types the thrust laws
+    if kind is CHARGE_ONLY:
+        _no_thrust(begin, count, T)
+    else:
+        _thrust(tau, Y, begin, count, p, code, m1, m2, l0, omega, T)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _no_thrust(begin, count, T):
+    for j in range(begin, count):
+        T[8, j] = 0.0
+        T[9, j] = 0.0
+        T[10, j] = 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _thrust(tau, Y, begin, count, p, code, m1, m2, l0, omega, T):
+    """Thrust of craft 1 along its exact body axes (N) into rows 8-10 of ``T``."""
     if code == 0.0:
-        for j in range(begin, count):
-            T[8, j] = 0.0
-            T[9, j] = 0.0
-            T[10, j] = 0.0
+        _no_thrust(begin, count, T)
         return
-    # thrust of craft 1 along its exact body axes (N), as the simulation applies it:
-    # the law acts on the chief-frame relative state, mu_red a_T is projected on b_i
+    # as the simulation applies it: the law acts on the chief-frame relative state,
+    # mu_red a_T is projected on b_i
     scale = reduced_mass(m1, m2) * omega * omega * l0
     for j in range(begin, count):
         rx, ry, rz = Y[j, 0] - Y[j, 6], Y[j, 1] - Y[j, 7], Y[j, 2] - Y[j, 8]
@@ -218,14 +261,34 @@ def observe_series(tau, Y, begin, count, p, m1, m2, l0, q0, omega, T):
         T[10, j] = (b[6] * ax + b[7] * ay + b[8] * az) * scale
 
 
-@njit(cache=True, error_model="numpy")
 def observe(tau, y, p, m1, m2, l0, q0, omega, out):
-    """Observe every sample of ``y`` (k, 12) at times ``tau`` (k,) into ``out`` (k, channels)."""
+    """Observe every sample of ``y`` (k, 12) at times ``tau`` (k,) into ``out`` (k, channels).
+
+    Configurations without thrusters (``p[CONFIG] == 0``) go to the :data:`CHARGE_ONLY`
+    observer, the others to :data:`ANY_CONFIG`; both give the bits of
+    :func:`observe_series`.
+    """
+    kernel = _observe_charge_only if p[CONFIG] == 0.0 else _observe_any
+    kernel(tau, y, p, m1, m2, l0, q0, omega, out)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _observe(kind, tau, y, p, m1, m2, l0, q0, omega, out):
     T = np.empty((NCHAN, y.shape[0]))
-    observe_series(tau, y, 0, y.shape[0], p, m1, m2, l0, q0, omega, T)
+    _observe_series(kind, tau, y, 0, y.shape[0], p, m1, m2, l0, q0, omega, T)
     for k in range(y.shape[0]):
         for c in range(NCHAN):
             out[k, c] = T[c, k]
+
+
+@njit(cache=True, error_model="numpy")
+def _observe_charge_only(tau, y, p, m1, m2, l0, q0, omega, out):
+    _observe(CHARGE_ONLY, tau, y, p, m1, m2, l0, q0, omega, out)
+
+
+@njit(cache=True, error_model="numpy")
+def _observe_any(tau, y, p, m1, m2, l0, q0, omega, out):
+    _observe(ANY_CONFIG, tau, y, p, m1, m2, l0, q0, omega, out)
 
 
 @njit(cache=True, error_model="numpy")
