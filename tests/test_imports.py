@@ -54,6 +54,22 @@ assert set(ds["model"].values) == {"linear", "nonlinear"}
     assert not found & {"matplotlib", "sympy"}, found
 
 
+def test_simulate_on_the_command_line_imports_neither_xarray_nor_pandas():
+    # `ctether simulate --out` end to end: the arrays, the summary, the NetCDF file
+    code = """
+import contextlib, io, os, tempfile
+from coulomb_tether.cli import main
+out = os.path.join(tempfile.mkdtemp(), "run.nc")
+with contextlib.redirect_stdout(io.StringIO()):
+    assert main(["simulate", "radial-regulation", "--out", out,
+                 "--set", "simulation.duration=20000.0"]) == 0
+assert os.path.getsize(out) > 0
+"""
+    found = loaded(code)
+    assert "numba" in found                             # what simulate does need
+    assert not found & {"xarray", "pandas", "matplotlib", "sympy", "dask"}, found
+
+
 def test_the_check_sees_an_import():
     # a ramp's linear model finds its monomials symbolically: sympy is imported
     code = """

@@ -92,6 +92,24 @@ def test_simulation_dataset_is_written_as_xarray_writes_it(tmp_path, model):
         assert repr(general.variables[k]._data) == repr(ds.variables[k]._data)
 
 
+@pytest.mark.parametrize("model", ["both", "linear"])
+def test_the_command_line_writes_the_file_of_the_dataset(tmp_path, model):
+    # `ctether simulate --out` writes simulate_arrays' Results without xarray: the
+    # file is the one xarray's own writer makes from simulate's dataset
+    from coulomb_tether.simulation import simulate_arrays
+
+    results = simulate_arrays(_short(), model=model)
+    ds = results.to_xarray()
+    attrs = {**ds.attrs, **ctio.provenance(ds.attrs["scenario"])}
+    ours, theirs = tmp_path / "results.nc", tmp_path / "xarray.nc"
+    assert ctio._write_plain_netcdf(results, attrs, ours)
+    ref = ds.copy()
+    ref.attrs = attrs
+    ref.to_netcdf(theirs)
+    assert _describe(ours) == _describe(theirs)
+    assert ds.identical(simulate(_short(), model=model))
+
+
 def _short():
     from coulomb_tether.scenario import load_scenario
 

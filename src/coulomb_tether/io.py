@@ -275,11 +275,15 @@ class _Transaction:
                               str(self._plan.path(key))) from None
 
     def write_dataset(self, key, ds, scenario_toml=None):
-        """Write ``ds`` as NetCDF to output ``key``, stamping :func:`provenance`."""
+        """Write ``ds`` as NetCDF to output ``key``, stamping :func:`provenance`.
+
+        ``ds`` is an ``xarray.Dataset`` or a
+        :class:`coulomb_tether.simulation.Results` (the same file either way).
+        """
         attrs = {**ds.attrs, **provenance(scenario_toml or ds.attrs.get("scenario"))}
         with self._writing(key) as tmp:
             if not _write_plain_netcdf(ds, attrs, tmp):
-                ds = ds.copy()
+                ds = ds.to_xarray() if hasattr(ds, "to_xarray") else ds.copy()
                 ds.attrs = attrs
                 ds.to_netcdf(tmp)
 
@@ -335,7 +339,10 @@ def _write_plain_netcdf(ds, attrs, path):
     """Write ``ds`` with netCDF4 as ``Dataset.to_netcdf`` writes it; False if not plain.
 
     ``to_netcdf`` imports dask and distributed when they are installed (0.3-0.5 s of
-    a cached ``ctether simulate``) to ask for a scheduler this package never uses. The
+    a cached ``ctether simulate``) to ask for a scheduler this package never uses, and
+    ``ctether simulate`` writes a :class:`coulomb_tether.simulation.Results` (the
+    same interface: ``variables``, ``dims``, ``coords``, each variable's ``dims``,
+    ``attrs``, ``dtype``, ``values``, ``encoding``) without importing xarray. The
     package's datasets are plain: float, integer and text variables on their
     dimensions, every coordinate an index, no encodings, number or text attributes,
     none of the attributes that CF decoding acts on.
@@ -404,7 +411,7 @@ def write_dataset(ds, path, scenario_toml=None):
 
     Parameters
     ----------
-    ds : xarray.Dataset
+    ds : xarray.Dataset or coulomb_tether.simulation.Results
         The data; its attributes are kept, provenance is added.
     path : str or pathlib.Path
         Destination ``.nc`` file.

@@ -4,14 +4,16 @@ The output schema (docs/output.md): dimension ``time`` (s) and, when both models
 ``model`` = ``"linear"``, ``"nonlinear"``; variables ``L``, ``dL``, ``L_ref`` (m), the
 configuration's angles (rad), ``q1``, ``q2`` (C), ``Q`` (C^2); global attributes carry
 the scenario as TOML and the package version.
+
+The arrays are assembled once (:func:`simulate_arrays`, a :class:`Results`, NumPy
+only); :func:`simulate` wraps them as an ``xarray.Dataset``, and ``ctether simulate``
+writes them to NetCDF directly, without importing xarray or pandas (0.2-0.3 s of a
+cached run).
 """
 
 import warnings
 
 import numpy as np
-import pandas as pd
-import xarray as xr
-from xarray.indexes import PandasIndex
 
 from ._version import __version__
 from .control import allocate_charges
@@ -155,6 +157,19 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
     PhysicalEvent
         Collision, non-finite state or integrator failure, with its time.
     """
+    return _simulate(scenario, model, engine, progress, 3).to_xarray()
+
+
+def simulate_arrays(scenario, *, model="both", engine="numba", progress=None):
+    """:func:`simulate`'s arrays, before any xarray: a :class:`Results`.
+
+    The same parameters and errors as :func:`simulate`; ``simulate(...)`` is
+    ``simulate_arrays(...).to_xarray()``.
+    """
+    return _simulate(scenario, model, engine, progress, 3)
+
+
+def _simulate(scenario, model, engine, progress, stacklevel):
     from .dynamics.propagate import ENGINES
     from .errors import ScenarioError, check_choice
     from .scenario import load_scenario
@@ -173,7 +188,7 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
     if problem.screening < 0.95:
         warnings.warn(f"Debye screening at L0/lambda_d = {-np.log(problem.screening):.3g}: "
                       "the controller compensates the factor at L_ref, but the linear "
-                      "model omits its gradient", RuntimeWarning, stacklevel=2)
+                      "model omits its gradient", RuntimeWarning, stacklevel=stacklevel)
     runs = MODELS if model == "both" else (model,)
     data = {}
     for name in runs:
@@ -184,24 +199,104 @@ def simulate(scenario, *, model="both", engine="numba", progress=None):
             data[name] = observe_linear(problem, linear_run(problem, lin, x0))
         else:
             data[name] = observe_nonlinear(problem, propagate(problem, engine=engine))
-    return _dataset(scenario, problem, data)
+    return _results(scenario, problem, data)
 
 
-def _dataset(scenario, problem, data):
-    # Variables on xarray's fast path, and the indexes built here from pandas: xarray's
-    # general conversion asks dask whether each array is one of its own, importing
-    # dask.array when installed (0.35 s of a cached `ctether simulate`), and building
-    # an index from an array imports dask itself (0.1-0.2 s). tests/test_netcdf_writer.py
-    # holds the result identical to the general constructor's.
+class Variable:
+    """One array of :class:`Results`: dimension names, values and attributes.
+
+    The attributes are those of the dataset (``units``, ``long_name``); ``dtype``,
+    ``shape`` and an empty ``encoding`` are there for the NetCDF writer
+    (:func:`coulomb_tether.io.write_dataset`), which reads an ``xarray.Variable`` the
+    same way.
+    """
+
+    def __init__(self, dims, values, attrs=None):
+        self.dims = tuple(dims)
+        self.values = np.asarray(values)
+        self.attrs = dict(attrs or {})
+
+    @property
+    def dtype(self):
+        return self.values.dtype
+
+    @property
+    def shape(self):
+        return self.values.shape
+
+    @property
+    def encoding(self):
+        return {}
+
+
+class Results:
+    """A simulation's variables, coordinates and attributes as NumPy arrays.
+
+    ``variables`` holds the data variables, then the coordinates (``time``, and
+    ``model`` when both models ran), in the order of the dataset's variables;
+    ``attrs`` the global attributes. Reads like an ``xarray.Dataset`` where the
+    command line and the NetCDF writer need it (``ds[name].values``, ``name in ds``,
+    ``ds.dims``, ``ds.sizes``, ``ds.coords``, ``ds.attrs``); :meth:`to_xarray` is the
+    dataset itself.
+    """
+
+    def __init__(self, variables, attrs):
+        self.variables = dict(variables)
+        self.attrs = dict(attrs)
+
+    def __getitem__(self, name):
+        return self.variables[name]
+
+    def __contains__(self, name):
+        return name in self.variables
+
+    @property
+    def dims(self):
+        """``{dimension: size}``, in order of first use."""
+        out = {}
+        for var in self.variables.values():
+            for dim, size in zip(var.dims, var.shape):
+                out.setdefault(dim, size)
+        return out
+
+    sizes = dims
+
+    @property
+    def coords(self):
+        """The coordinate names: every coordinate is its dimension's index."""
+        return [name for name, var in self.variables.items() if var.dims == (name,)]
+
+    def to_xarray(self):
+        """The ``xarray.Dataset`` of these arrays (the same arrays, not copies)."""
+        # Variables on xarray's fast path, and the indexes built here from pandas:
+        # xarray's general conversion asks dask whether each array is one of its own,
+        # importing dask.array when installed (0.35 s of a cached `ctether simulate`),
+        # and building an index from an array imports dask itself (0.1-0.2 s).
+        # tests/test_netcdf_writer.py holds the result identical to the general
+        # constructor's.
+        import pandas as pd
+        import xarray as xr
+        from xarray.indexes import PandasIndex
+
+        data, coords, indexes = {}, {}, {}
+        coord_names = set(self.coords)
+        for name, var in self.variables.items():
+            if name not in coord_names:
+                data[name] = xr.Variable(var.dims, var.values, var.attrs, fastpath=True)
+                continue
+            idx = PandasIndex(pd.Index(var.values, name=name), name,
+                              coord_dtype=var.values.dtype)
+            coords.update(idx.create_variables({name: xr.Variable(
+                (name,), var.values, var.attrs or None, fastpath=True)}))
+            indexes[name] = idx
+        return xr.Dataset(data, coords=xr.Coordinates(coords, indexes=indexes),
+                          attrs=dict(self.attrs))
+
+
+def _results(scenario, problem, data):
     def var(dims, values, name):
         unit, long_name = _ATTRS[name]
-        return xr.Variable(dims, np.asarray(values), {"units": unit, "long_name": long_name},
-                           fastpath=True)
-
-    def index(dim, values, attrs=None):
-        values = np.asarray(values)
-        idx = PandasIndex(pd.Index(values, name=dim), dim, coord_dtype=values.dtype)
-        return idx.create_variables({dim: xr.Variable((dim,), values, attrs, fastpath=True)}), idx
+        return Variable(dims, values, {"units": unit, "long_name": long_name})
 
     time = problem.time
     names = list(next(iter(data.values())))
@@ -216,14 +311,12 @@ def _dataset(scenario, problem, data):
     L_ref, L_ref_rate, _ = problem.profile.evaluate(time)
     for name, values in (("L_ref", L_ref), ("L_ref_rate", L_ref_rate)):
         variables[name] = var(("time",), values, name)
-    coords, indexes = {}, {}
-    for dim, values, coord_attrs in (
-            ("time", np.asarray(time, dtype=float), {"units": "s", "long_name": "time"}),
-            *((("model", np.array(list(data)), None),) if both else ())):
-        coord, indexes[dim] = index(dim, values, coord_attrs)
-        coords.update(coord)
+    variables["time"] = Variable(("time",), np.asarray(time, dtype=float),
+                                 {"units": "s", "long_name": "time"})
+    if both:
+        variables["model"] = Variable(("model",), np.array(list(data)))
     attrs = {"scenario": scenario.to_toml(), "coulomb_tether_version": __version__,
              "configuration": scenario.configuration, "Q_ref": problem.q_ref,
              "Q_ref_units": "C^2", "dynamics": problem.dynamics,
              "omega": problem.omega, "omega_units": "rad/s"}
-    return xr.Dataset(variables, coords=xr.Coordinates(coords, indexes=indexes), attrs=attrs)
+    return Results(variables, attrs)

@@ -131,7 +131,7 @@ def cmd_simulate(args):
     import numpy as np
 
     from .. import io
-    from ..simulation import simulate
+    from ..simulation import simulate_arrays
 
     from . import plan_outputs
 
@@ -139,7 +139,8 @@ def cmd_simulate(args):
                         inputs={"scenario": args.scenario})
     scenario = _load(args)
     t0 = time.perf_counter()
-    ds = simulate(scenario, model=args.model, engine=args.engine)
+    # the arrays, written by io's own NetCDF writer: no xarray nor pandas unless plotting
+    ds = simulate_arrays(scenario, model=args.model, engine=args.engine)
     elapsed = time.perf_counter() - t0
     angles = [v for v in ("psi", "theta", "phi") if v in ds]
     models = list(ds["model"].values) if "model" in ds.dims else [args.model]
@@ -151,7 +152,6 @@ def cmd_simulate(args):
     lines = [f"{scenario.name}: {scenario.configuration} tether, {length}, "
              f"{duration / 86400:g} days, {ds.sizes['time']} samples ({elapsed:.2f} s)",
              f"  Q_ref = {ds.attrs['Q_ref']:.6g} C^2 at L0"]
-    # NumPy on the arrays: xarray's selections would import dask.array when installed
     times = ds["time"].values
     tail = times >= 0.9 * duration
     for i, m in enumerate(models):
@@ -182,7 +182,8 @@ def cmd_simulate(args):
             from ..figures.timeseries import time_histories
 
             thrusts = [f for f in ("F1", "F2", "F3") if f in ds]
-            fig = time_histories(ds, ["dL", *angles, "q1", *thrusts], title=scenario.title)
+            fig = time_histories(ds.to_xarray(), ["dL", *angles, "q1", *thrusts],
+                                 title=scenario.title)
             try:
                 tx.write_figure("--plot", fig)
             finally:
