@@ -14,7 +14,10 @@ DOP853 needed 4,650 for 7.3e-12 m, and 5,742 for 1.8e-14 m, which DOP853 did not
 reach (9,585 evaluations for 4.6e-14 m).
 
 The right-hand side is selected by an integer model code
-(:func:`coulomb_tether.dynamics.equations.rhs`).
+(:func:`coulomb_tether.dynamics.equations.rhs`). The one stepper (:func:`_step_batch`)
+is compiled for a compile-time kind: :data:`LEAN` holds only the charge-only lanes
+and the linear model (all a charge-only ``ctether simulate`` needs, compiled in
+less than half the time), :data:`ANY` every model; :func:`integrate` picks by the run.
 
 One kernel, :func:`integrate_batch`, steps up to :data:`LANES` runs side by side: the
 arrays are lane-major (entry i of lane l at ``i * S + l`` for S lanes), so the stage
