@@ -8,6 +8,8 @@ randomised initial conditions (dL0 in [-1, 1] m, angles in [-0.1, 0.1] rad), 3 d
             touched outside the timing (what ``bench_propagation.py`` times);
 - none:     ``simulate_ensemble(reduce="none")``, every channel of every run as time
             histories in an xarray Dataset, validation and initial states included;
+- none512:  the same in kernel calls of 512 runs (``chunk=512``, the default was 4096):
+            each call starts its threads and waits for its slowest block;
 - summary:  ``simulate_ensemble(reduce="summary")``, per-run statistics only.
 
 Checked against independent computations: the API's histories equal the engine's
@@ -66,6 +68,7 @@ def w2(small, threads=2):
     cases = {
         "engine": lambda: _many(problem, Y0, threads, out),
         "none": lambda: ct.simulate_ensemble(scn, inputs, threads=threads),
+        "none512": lambda: ct.simulate_ensemble(scn, inputs, threads=threads, chunk=512),
         "summary": lambda: ct.simulate_ensemble(scn, inputs, threads=threads,
                                                 reduce="summary"),
     }
@@ -79,6 +82,7 @@ def w2(small, threads=2):
     print(f"  {'path':<58} {'runs/s':>9} {'vs engine':>10}")
     rows = [("engine alone (integrate_many, states only)", "engine"),
             ("simulate_ensemble(reduce='none'), all channels, Dataset", "none"),
+            ("  the same in kernel calls of 512 runs (chunk=512)", "none512"),
             ("simulate_ensemble(reduce='summary')", "summary")]
     for label, name in rows:
         print(f"  {label:<58} {rate[name]:9.0f} {rate[name] / rate['engine']:9.2f}x")

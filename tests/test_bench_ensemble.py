@@ -17,7 +17,8 @@ def test_bench_ensemble_small(capsys):
     # the three paths, each with its ratio to the engine
     for label in ("engine alone", "reduce='none'", "reduce='summary'"):
         assert re.search(re.escape(label) + r".*\s[0-9]+\s+[0-9.]+x", out), (label, out)
-    assert set(rate) == {"engine", "none", "summary"} and all(r > 0 for r in rate.values())
+    assert set(rate) == {"engine", "none", "none512", "summary"} \
+        and all(r > 0 for r in rate.values())
     # the API's histories are the engine's states observed run by run, bit for bit
     assert identical and "bit for bit: True" in out
     # the compiled statistics against NumPy's on the histories (final and max exact;

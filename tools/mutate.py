@@ -57,6 +57,7 @@ SRP = ("tests/test_srp.py",)
 ES = ("tests/test_electrostatics.py",)
 FS = ("tests/test_freespace.py",)
 RECONFIG = ("tests/test_reconfiguration.py",)
+METRICS = ("tests/test_metrics.py",)
 PROFILES = ("tests/test_profiles.py",)
 OOP = ("tests/test_outofplane.py",)
 OOPF = PKG + "outofplane.py"
@@ -127,8 +128,24 @@ MUTANTS = [
            "phi_rate = (y * (x * vx + z * vz) - rho2 * vy) / (rho * L2)",
            "phi_rate = (y * (x * vx + z * vz) - rho2 * vy) / (rho * L)", NORMAL + CHANNELS),
     # --- the observer ------------------------------------------------------------
-    Mutant("observe-charge-rate", OBS, "Qn, saturated = commanded_charge(tau[j], L, T[1, j], p)",
-           "Qn, saturated = commanded_charge(tau[j], L, 0.0, p)", CHANNELS),
+    Mutant("observe-charge-rate", OBS,
+           "Qn, saturated = charge_about(L, T[1, j], lr, lrd, lrdd, p)",
+           "Qn, saturated = charge_about(L, 0.0, lr, lrd, lrdd, p)", CHANNELS),
+    Mutant("observe-constant-reference-branch", OBS, "if p[REF_KIND] == 0.0:",
+           "if p[REF_KIND] != 0.0:", RECONFIG),
+    Mutant("observe-angle-dispatch", OBS, "_angles_into(1.0, begin, count, T)",
+           "_angles_into(2.0, begin, count, T)", CHANNELS),
+    # --- the metrics reduction (sweeps, reduce="metrics") --------------------------
+    Mutant("metrics-max-q1", OBS, "q = T[5, j]", "q = T[4, j]", METRICS),
+    Mutant("metrics-saturated-interval", OBS, "sat += tau[j + 1] - tau[j]",
+           "sat += tau[j + 1]", METRICS),
+    Mutant("metrics-final-dL", OBS,
+           "out[4] = T[1, samples - 1] if count == samples else np.nan",
+           "out[4] = T[1, samples - 2] if count == samples else np.nan", METRICS),
+    Mutant("metrics-last-over", OBS, "            last = j\n            break",
+           "            last = j - 1\n            break", METRICS),
+    Mutant("metrics-angle-abs", OBS, "mx = max(mx, abs(T[c, j]))", "mx = max(mx, T[c, j])",
+           METRICS),
     Mutant("observe-dL-reference", OBS, "T[1, j] = (L - lr) * l0", "T[1, j] = (L - 1.0) * l0",
            RECONFIG),
     Mutant("observe-cm-weights", OBS, "cx = w1 * Y[o] + w2 * Y[o + 6]",

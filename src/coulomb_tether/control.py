@@ -54,6 +54,14 @@ def commanded_charge(tau, L, L_rate, p):
     clipped. ``L`` and ``L_rate`` are the exact separation and its rate.
     """
     lr, lrd, lrdd = reference_state(tau, p)
+    return charge_about(L, L_rate, lr, lrd, lrdd, p)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def charge_about(L, L_rate, L_ref, L_ref_rate, L_ref_accel, p):
+    """:func:`commanded_charge` about the reference state ``(L_ref, L_ref', L_ref'')``
+    already evaluated (an observer of a constant reference hoists it out of its loop)."""
+    lr, lrd, lrdd = L_ref, L_ref_rate, L_ref_accel
     q_ref = reference_charge(lr, lrdd, p[P.Q_REF], p[P.FEEDFORWARD] != 0.0)
     Q = charge_feedback(L, L_rate, lr, lrd, q_ref, p[P.C1], p[P.C2])
     if p[P.COMPENSATE] != 0.0 and p[P.INV_DEBYE] != 0.0:

@@ -17,8 +17,10 @@ stop the ensemble; its ``status`` and ``message`` record what happened and when,
 its samples after the event are NaN.
 """
 
+import contextlib
 import math
 import numbers
+import threading
 from collections.abc import Mapping
 
 import numba
@@ -95,7 +97,7 @@ def _check_runs(scenario, arrays, n):
 
 
 def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, settle_dL=SETTLE_DL,
-                      chunk=512, threads=None, max_bytes=2 * 1024**3, progress=None):
+                      chunk=4096, threads=None, max_bytes=2 * 1024**3, progress=None):
     """Run the nonlinear model of ``scenario`` for N sets of initial conditions.
 
     Parameters
@@ -118,7 +120,9 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, settle_dL=S
     settle_dL : float, m
         The settling threshold on |dL| of ``reduce="metrics"``.
     chunk : int
-        Runs per call of the compiled kernel: ``progress`` is called after each.
+        Runs per call of the compiled kernel: ``progress`` is called after each. Each
+        call has its own start, and its threads wait for the slowest block at its end:
+        fewer, larger calls are faster (``benchmarks/bench_ensemble.py``).
     threads : int, optional
         numba threads (default: numba's default, all cores).
     max_bytes : int
@@ -178,7 +182,7 @@ def ensemble_metrics(scenario, initial, *, settle_dL=SETTLE_DL, threads=None):
     scenario = load_scenario(scenario)
     problem, arrays, n = _prepare(scenario, initial)
     stats, status, t_stop, _ = _run(scenario, problem, arrays, n, _observe.METRICS, 1.0,
-                                    settle_dL, 512, threads, None)
+                                    settle_dL, 4096, threads, None)
     return finish(stats[0], problem.time, status, t_stop / problem.omega)
 
 
@@ -254,17 +258,42 @@ def _run(scenario, problem, arrays, n, mode, tail, settle_dL, chunk, threads, pr
             if dynamics == "inertial":
                 Y0 = to_inertial(0.0, Y0, problem.rn)
             P = np.broadcast_to(problem.p, (k, problem.p.size)).copy()
-            _observe.integrate_observe_many(
-                MODELS[dynamics], Y0, P, problem.tau, problem.rtol, problem.atol,
-                np.full(k, contact), 10_000_000, scales, dynamics == "inertial", rows,
-                start, first_tail, mode, options, hist, stats, status[start:stop],
-                t_stop[start:stop], n_steps[start:stop], block_size(samples, k, workers),
-                workers)
+            block = block_size(samples, k, workers)
+            with _buffers((workers, block, samples, 12)) as buffers:
+                _observe.integrate_observe_many(
+                    MODELS[dynamics], Y0, P, problem.tau, problem.rtol, problem.atol,
+                    np.full(k, contact), 10_000_000, scales, dynamics == "inertial", rows,
+                    start, first_tail, mode, options, hist, stats, status[start:stop],
+                    t_stop[start:stop], n_steps[start:stop], block, buffers)
             if progress is not None:
                 progress(stop)
     finally:
         _set_threads(previous)
     return (hist if mode == _observe.HISTORIES else stats), status, t_stop, n_steps
+
+
+#: the kernel's state buffers are kept between calls up to this size (bytes): fresh
+#: memory pays for its page faults at every call
+KEEP_BUFFERS = 128 * 2**20
+_kept = {"lock": threading.Lock(), "array": None}
+
+
+@contextlib.contextmanager
+def _buffers(shape):
+    """Scratch of ``shape`` for one kernel call: the kept one when it is free (a call
+    from another thread at the same time gets its own)."""
+    size = math.prod(shape)
+    lock = _kept["lock"]
+    if size * 8 > KEEP_BUFFERS or not lock.acquire(blocking=False):
+        yield np.empty(shape)
+        return
+    try:
+        if _kept["array"] is None or _kept["array"].size < size:
+            _kept["array"] = None            # free the old one before the new is touched
+            _kept["array"] = np.empty(size)
+        yield _kept["array"][:size].reshape(shape)
+    finally:
+        lock.release()
 
 
 def _set_threads(threads):

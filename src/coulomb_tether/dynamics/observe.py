@@ -22,11 +22,11 @@ import numpy as np
 from numba import njit, prange
 
 from ..configurations.base import reduced_mass
-from ..control import commanded_charge, thrust_feedback
+from ..control import charge_about, thrust_feedback
 from ..profiles import reference_state
 from .engine import integrate_batch
 from .equations import LANES
-from .layout import CONFIG, RN
+from .layout import CONFIG, L_REF, REF_KIND, RN
 
 CHANNELS = ("L", "dL", "a1", "a2", "Q", "q1", "q2", "cm_offset", "F1", "F2", "F3",
             "L_ref", "L_ref_rate", "saturated")
@@ -187,13 +187,30 @@ def _geometry(kind, Y, begin, count, Rn, w1, w2, l0, code, T):
         yr = rx * otx + ry * oty + rz * otz
         zr = rx * ohx + ry * ohy + rz * ohz
         T[0, j], T[1, j] = separation(Y, o)
-        if kind is CHARGE_ONLY:
-            a1, a2 = radial_angles(xr, yr, zr)
-        else:
-            a1, a2 = angles(code, xr, yr, zr)
-        T[2, j] = a1
-        T[3, j] = a2
+        T[2, j] = xr                    # the Hill components, for the angles below
+        T[3, j] = yr
+        T[8, j] = zr                    # (a thrust row: written after the geometry)
         T[7, j] = math.sqrt(cx * cx + cy * cy + cz * cz) * l0
+    # the angles in a loop of their own per configuration: under the geometry's loop,
+    # the branch on ``code`` became selects, the atan2 of all three configurations at
+    # every sample (measured: 18 ns a sample against 12 for the radial ones alone)
+    if kind is CHARGE_ONLY:     # the radial angles alone (no copy of the others' IR)
+        for j in range(begin, count):
+            T[2, j], T[3, j] = radial_angles(T[2, j], T[3, j], T[8, j])
+    elif code == 0.0:
+        _angles_into(0.0, begin, count, T)
+    elif code == 1.0:
+        _angles_into(1.0, begin, count, T)
+    else:
+        _angles_into(2.0, begin, count, T)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _angles_into(code, begin, count, T):
+    """Rows 2, 3 of ``T``: the angles of configuration ``code`` (a literal) from the
+    Hill components in rows 2, 3 and 8."""
+    for j in range(begin, count):
+        T[2, j], T[3, j] = angles(code, T[2, j], T[3, j], T[8, j])
 
 
 #: the two compilations of the observer (:func:`_observe_series`): ``CHARGE_ONLY`` for
@@ -224,27 +241,47 @@ def _observe_series(kind, tau, Y, begin, count, p, m1, m2, l0, q0, omega, T):
     code = p[CONFIG]
     flat = Y.reshape(Y.size)
     _geometry(kind, flat, begin, count, p[RN], m1 / M, m2 / M, l0, code, T)
-    for j in range(begin, count):
-        L = T[0, j]
-        lr, lrd, _ = reference_state(tau[j], p)
-        # the law the right-hand side applies, from the same exact L and L'
-        Qn, saturated = commanded_charge(tau[j], L, T[1, j], p)
-        Q = Qn * q0
-        q1 = math.sqrt(abs(Q))
-        T[0, j] = L * l0
-        T[1, j] = (L - lr) * l0
-        T[4, j] = Q
-        T[5, j] = q1
-        T[6, j] = q1 if Q > 0 else (-q1 if Q < 0 else 0.0)
-        T[11, j] = lr * l0
-        T[12, j] = lrd * l0 * omega
-        T[13, j] = 1.0 if saturated else 0.0
+    _charge_loop(tau, begin, count, p, l0, q0, omega, T)
     # here, not in an inlined helper: numba prunes this branch before it inlines the
     # callees, so a charge-only observer never copies nor types the thrust laws
     if kind is CHARGE_ONLY:
         _no_thrust(begin, count, T)
     else:
         _thrust(tau, Y, begin, count, p, code, m1, m2, l0, omega, T)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _charge_loop(tau, begin, count, p, l0, q0, omega, T):
+    """The charge channels (and L, dL, L_ref, its rate, SI) of samples ``begin..count-1``
+    from the nondimensional L and L' in rows 0 and 1 of ``T``."""
+    if p[REF_KIND] == 0.0:
+        # a constant reference: L_ref and its rates are loop constants (what
+        # reference_state gives), so the loop makes no call and vectorises
+        lr = p[L_REF]
+        for j in range(begin, count):
+            _charge_channels(j, lr, 0.0, 0.0, p, l0, q0, omega, T)
+    else:
+        for j in range(begin, count):
+            lr, lrd, lrdd = reference_state(tau[j], p)
+            _charge_channels(j, lr, lrd, lrdd, p, l0, q0, omega, T)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _charge_channels(j, lr, lrd, lrdd, p, l0, q0, omega, T):
+    """Sample ``j``'s charge channels about the reference state ``(lr, lrd, lrdd)``,
+    from the exact L and L' in rows 0 and 1: the law the right-hand side applies."""
+    L = T[0, j]
+    Qn, saturated = charge_about(L, T[1, j], lr, lrd, lrdd, p)
+    Q = Qn * q0
+    q1 = math.sqrt(abs(Q))
+    T[0, j] = L * l0
+    T[1, j] = (L - lr) * l0
+    T[4, j] = Q
+    T[5, j] = q1
+    T[6, j] = q1 if Q > 0 else (-q1 if Q < 0 else 0.0)
+    T[11, j] = lr * l0
+    T[12, j] = lrd * l0 * omega
+    T[13, j] = 1.0 if saturated else 0.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -367,47 +404,49 @@ def _summarise(T, c, count, first_tail, samples, stats, v, k):
 
 
 @njit(cache=True, error_model="numpy")
-def _metrics(tau, Y, count, p, l0, q0, omega, settle_dL, out):
+def _metrics(tau, Y, count, p, l0, q0, omega, settle_dL, T, out):
     """The charge-channel :data:`METRIC_STATS` (all but the angle) of one run from its
-    samples ``0..count-1`` into ``out``, without the Hill frame: dL and q1 are the bits
-    of :func:`observe_series`'s channels (the same :func:`separation` and law).
+    samples ``0..count-1`` into ``out``, without the Hill frame (``T`` is scratch): dL
+    and q1 are :func:`observe_series`'s channels (the same :func:`separation` and
+    :func:`_charge_loop`).
 
     NaN samples are skipped, as ``numpy.nanmax`` does; a clipped sample counts for the
     interval up to the next sample; the final dL is NaN when the run stopped early.
     """
     samples = tau.size
     flat = Y.reshape(Y.size)
-    last = -1
+    for j in range(count):
+        T[0, j], T[1, j] = separation(flat, 12 * j)
+    _charge_loop(tau, 0, count, p, l0, q0, omega, T)
     mdl = -1.0
     mq = -1.0
-    sat = 0.0
-    dl = np.nan
     for j in range(count):
-        L, Ld = separation(flat, 12 * j)
-        lr, _, _ = reference_state(tau[j], p)
-        Qn, saturated = commanded_charge(tau[j], L, Ld, p)
-        dl = (L - lr) * l0
-        d = abs(dl)
-        if d > settle_dL:
-            last = j
+        d = abs(T[1, j])
+        q = T[5, j]
         if d == d:
             mdl = max(mdl, d)
-        q = math.sqrt(abs(Qn * q0))
         if q == q:
             mq = max(mq, q)
-        if saturated and j < samples - 1:
+    sat = 0.0
+    for j in range(min(count, samples - 1)):
+        if T[13, j] != 0.0:
             sat += tau[j + 1] - tau[j]
+    last = -1
+    for j in range(count - 1, -1, -1):
+        if abs(T[1, j]) > settle_dL:
+            last = j
+            break
     out[0] = last
     out[1] = mdl if mdl >= 0.0 else np.nan
     out[2] = mq if mq >= 0.0 else np.nan
     out[3] = sat / omega
-    out[4] = dl if count == samples else np.nan
+    out[4] = T[1, samples - 1] if count == samples else np.nan
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales,
                            inertial, rows, first, first_tail, mode, options, hist, stats,
-                           status, t_stop, n_steps, block, workers):
+                           status, t_stop, n_steps, block, buffers):
     """Integrate each run and observe its samples, in parallel over blocks of runs.
 
     ``scales`` is ``(m1, m2, l0, q0, omega)`` (kg, kg, m, C^2, rad/s). Run k of this
@@ -424,7 +463,9 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
       frame.
 
     ``inertial`` says the states are inertial (converted before observing). ``status``,
-    ``t_stop``, ``n_steps`` are this call's (runs,).
+    ``t_stop``, ``n_steps`` are this call's (runs,). ``buffers`` (workers, block,
+    samples, 12) holds each worker's sampled states (the caller may keep it between
+    calls: fresh memory pays its page faults on every call); one worker per thread.
 
     Each block of ``block`` runs is one :func:`coulomb_tether.dynamics.engine.integrate_batch`
     (runs side by side in vector lanes); every run's result is the one it gets alone, so
@@ -433,10 +474,11 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
     n_samples = t_eval.size
     runs = Y0.shape[0]
     blocks = (runs + block - 1) // block
-    # one worker per thread, each with its own buffers, touched once per call: a fresh
-    # buffer per block would pay its page faults again every block
+    workers = buffers.shape[0]
+    # one worker per thread, each with its own buffers: a fresh buffer per block would
+    # pay its page faults again every block
     for w in prange(workers):
-        buf = np.empty((block, n_samples, Y0.shape[1]))
+        buf = buffers[w]
         T = np.empty((NCHAN, n_samples))
         rel = np.empty(12)
         for b in range(w, blocks, workers):
@@ -470,7 +512,7 @@ def _observe_block(buf, lo, hi, t_eval, P, scales, inertial, rows, first, first_
         if mode == METRICS:
             out = stats[0, first + k]
             _metrics(t_eval, Y, count, P[k], scales[2], scales[3], scales[4], options[0],
-                     out)
+                     T, out)
             c = int(options[1])
             out[5] = np.nan         # no decoupled angle, or a run that stopped early
             if c >= 0 and count == n_samples:
