@@ -231,3 +231,36 @@ def test_vectorised_screen_agrees_with_the_run_by_run_check():
             return True
 
         assert check.all_pass(arrays) == each_passes(), arrays
+
+
+def test_result_memory_is_reused_only_once_every_view_is_gone():
+    import gc
+
+    from coulomb_tether import ensemble
+
+    from coulomb_tether import load_scenario
+
+    ensemble.release_buffers()
+    scn = load_scenario("radial-regulation").replace(
+        {"simulation.duration": 43200.0, "simulation.samples": 121})
+    inputs = {"initial.dL": np.linspace(-1.0, 1.0, 300)}
+    first = simulate_ensemble(scn, inputs)
+    want = first["dL"].values.copy()
+    view = first["dL"].values[5]              # a view outlives its dataset
+    del first
+    gc.collect()
+    assert len(ensemble._results_pool) == 0
+    # a second result while the first's memory is still referenced: its own memory
+    second = simulate_ensemble(scn, {"initial.dL": np.linspace(1.0, -1.0, 300)})
+    assert not np.shares_memory(view, second["dL"].values)
+    assert np.array_equal(view, want[5])      # untouched by the second run
+    del view
+    gc.collect()
+    assert len(ensemble._results_pool) == 1   # now free: kept for the next call
+    third = simulate_ensemble(scn, inputs)
+    assert len(ensemble._results_pool) == 0   # taken, and every element rewritten
+    assert np.array_equal(third["dL"].values, want)
+    del second, third
+    gc.collect()
+    ensemble.release_buffers()
+    assert len(ensemble._results_pool) == 0

@@ -17,10 +17,13 @@ stop the ensemble; its ``status`` and ``message`` record what happened and when,
 its samples after the event are NaN.
 """
 
+import collections
 import contextlib
 import math
+import mmap
 import numbers
 import threading
+import weakref
 from collections.abc import Mapping
 
 import numba
@@ -233,7 +236,7 @@ def _run(scenario, problem, arrays, n, mode, tail, settle_dL, chunk, threads, pr
         first_tail = int(np.argmax(tail_mask))  # the mask is a suffix: it holds the last
     # the kernel writes every run's channels straight into the arrays the dataset
     # holds (one contiguous (runs, samples) or (runs, k) block per variable)
-    hist = np.empty((len(kept), n if mode == _observe.HISTORIES else 0, samples))
+    hist = _histories((len(kept), n if mode == _observe.HISTORIES else 0, samples))
     if mode == _observe.METRICS:
         stats = np.empty((1, n, len(_observe.METRIC_STATS)))
     else:
@@ -294,6 +297,61 @@ def _buffers(shape):
         yield _kept["array"][:size].reshape(shape)
     finally:
         lock.release()
+
+
+#: freed result buffers kept for the next ``reduce="none"`` call, at most this many bytes
+KEEP_RESULTS = 1024**3
+#: (mmap, bytes) of results whose datasets are gone (append and pop are atomic)
+_results_pool = collections.deque()
+
+
+def _histories(shape):
+    """An array of ``shape`` for the histories, on memory the next call may reuse.
+
+    The kernel writes every element. When every array and view of a result is gone
+    its memory goes back to a pool of :data:`KEEP_RESULTS` bytes instead of to the
+    system, so a loop of ensembles does not fault fresh pages in at every call (page
+    faults made a sixth of a W2 run on the virtual machine of the benchmarks, which
+    returns freed memory to its host). :func:`release_buffers` empties the pool.
+    """
+    size = math.prod(shape)
+    nbytes = size * 8
+    if nbytes < 2**20 or nbytes > KEEP_RESULTS:
+        return np.empty(shape)
+    memory = None
+    for _ in range(len(_results_pool)):
+        try:
+            mm, length = _results_pool.popleft()
+        except IndexError:              # emptied by another thread meanwhile
+            break
+        if nbytes <= length <= 2 * nbytes:
+            memory = mm
+            break
+        mm.close()                      # not a fit: give it back to the system
+    if memory is None:
+        memory = mmap.mmap(-1, nbytes)
+        if hasattr(mmap, "MADV_HUGEPAGE"):
+            memory.madvise(mmap.MADV_HUGEPAGE)
+        length = nbytes
+    owner = np.frombuffer(memory, dtype=np.float64, count=size)
+    weakref.finalize(owner, _give_back, memory, length)
+    return owner.reshape(shape)
+
+
+def _give_back(memory, length):
+    if sum(n for _, n in list(_results_pool)) + length <= KEEP_RESULTS:
+        _results_pool.append((memory, length))
+    else:
+        memory.close()
+
+
+def release_buffers():
+    """Return the memory kept for the next ensembles to the system."""
+    while _results_pool:
+        try:
+            _results_pool.popleft()[0].close()
+        except IndexError:
+            break
 
 
 def _set_threads(threads):
