@@ -73,7 +73,7 @@ def w2(small, threads=2):
                                                 reduce="summary"),
     }
     best = dict.fromkeys(cases, np.inf)
-    for _ in range(2 if small else 5):            # interleaved: the same load for each
+    for _ in range(2 if small else 15):           # interleaved: the same load for each
         for name, fn in cases.items():
             best[name] = min(best[name], _time(fn))
     rate = {name: n / t for name, t in best.items()}

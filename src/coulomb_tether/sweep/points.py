@@ -140,6 +140,8 @@ class Plan:
             for j in (range(spec.count) if self._param_draws else (0,)):
                 scenario = self._scenario(outer, j)
                 check = initial_checker(scenario)
+                if check.all_pass(self._initial_arrays(j)):
+                    continue            # all at once; one at a time only to name one
                 for inner in np.ndindex(*(len(axes[i].values) for i in self.inner)):
                     for jj in (j,) if self._param_draws else range(spec.count):
                         values = self._initial_values(inner, jj)
@@ -166,6 +168,21 @@ class Plan:
                 raise self._point_error(exc, outer, None, j) from None
             self._templates[key] = scenario
         return self._templates[key]
+
+    def _initial_arrays(self, j):
+        """The ``[initial]`` values of every inner point of draw ``j`` (of every draw,
+        without parameter draws), as arrays: what :meth:`_initial_values` gives one
+        point at a time."""
+        axes = self.spec.axes
+        shape = tuple(len(axes[i].values) for i in self.inner)
+        draws = np.array([j]) if self._param_draws else np.arange(self.spec.count)
+        grids = [g.ravel() for g in
+                 np.meshgrid(*[np.arange(n) for n in shape], draws, indexing="ij")]
+        values = {axes[i].key.partition(".")[2]: np.asarray(axes[i].values, float)[g]
+                  for i, g in zip(self.inner, grids)}
+        values.update({k.partition(".")[2]: np.asarray(v, float)[grids[-1]]
+                       for k, v in self.draws.items() if _initial(k)})
+        return values
 
     def _initial_values(self, inner, j):
         axes = self.spec.axes
