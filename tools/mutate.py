@@ -133,8 +133,9 @@ MUTANTS = [
            "Qn, saturated = charge_about(L, 0.0, lr, lrd, lrdd, p)", CHANNELS),
     Mutant("observe-constant-reference-branch", OBS, "if p[REF_KIND] == 0.0:",
            "if p[REF_KIND] != 0.0:", RECONFIG),
-    Mutant("observe-angle-dispatch", OBS, "_angles_into(1.0, begin, count, T)",
-           "_angles_into(2.0, begin, count, T)", CHANNELS),
+    Mutant("observe-angle-dispatch", OBS,
+           "T[2, j], T[3, j] = along_track_angles(T[2, j], T[3, j], T[8, j])",
+           "T[2, j], T[3, j] = orbit_normal_angles(T[2, j], T[3, j], T[8, j])", CHANNELS),
     # --- the metrics reduction (sweeps, reduce="metrics") --------------------------
     Mutant("metrics-max-q1", OBS, "q = T[5, j]", "q = T[4, j]", METRICS),
     Mutant("metrics-saturated-interval", OBS, "sat += tau[j + 1] - tau[j]",

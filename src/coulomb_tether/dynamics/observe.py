@@ -97,6 +97,20 @@ def radial_angles(x, y, z):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def along_track_angles(x, y, z):
+    """The along-track configuration's 3-1 (psi, phi): r = L (-s psi c phi, c psi c phi,
+    s phi)."""
+    return atan2(-x, y), atan2(z, math.sqrt(x * x + y * y))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def orbit_normal_angles(x, y, z):
+    """The orbit-normal configuration's 2-1 (theta, phi): r = L (s th c phi, -s phi,
+    c th c phi)."""
+    return atan2(x, z), atan2(-y, math.sqrt(x * x + z * z))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def angles(code, x, y, z):
     """Exact (a1, a2) of configuration ``code`` from the relative vector (Hill axes).
 
@@ -105,10 +119,10 @@ def angles(code, x, y, z):
     """
     if code == 0.0:
         return radial_angles(x, y, z)
-    if code == 1.0:      # along-track 3-1 angles: r = L (-s psi c phi, c psi c phi, s phi)
-        return atan2(-x, y), atan2(z, math.sqrt(x * x + y * y))
-    if code == 2.0:      # orbit-normal 2-1 angles: r = L (s th c phi, -s phi, c th c phi)
-        return atan2(x, z), atan2(-y, math.sqrt(x * x + z * z))
+    if code == 1.0:
+        return along_track_angles(x, y, z)
+    if code == 2.0:
+        return orbit_normal_angles(x, y, z)
     return np.nan, np.nan
 
 
@@ -197,20 +211,27 @@ def _geometry(kind, Y, begin, count, Rn, w1, w2, l0, code, T):
     if kind is CHARGE_ONLY:     # the radial angles alone (no copy of the others' IR)
         for j in range(begin, count):
             T[2, j], T[3, j] = radial_angles(T[2, j], T[3, j], T[8, j])
-    elif code == 0.0:
-        _angles_into(0.0, begin, count, T)
-    elif code == 1.0:
-        _angles_into(1.0, begin, count, T)
     else:
-        _angles_into(2.0, begin, count, T)
+        _config_angles(code, begin, count, T)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _angles_into(code, begin, count, T):
-    """Rows 2, 3 of ``T``: the angles of configuration ``code`` (a literal) from the
-    Hill components in rows 2, 3 and 8."""
-    for j in range(begin, count):
-        T[2, j], T[3, j] = angles(code, T[2, j], T[3, j], T[8, j])
+@njit(cache=True, error_model="numpy")
+def _config_angles(code, begin, count, T):
+    """Rows 2, 3 of ``T``: the angles of configuration ``code`` from the Hill components
+    in rows 2, 3 and 8, one loop per configuration. A call, compiled once: inlined into
+    each compilation of the geometry, its three loops had cost 12 s of compile each."""
+    if code == 0.0:
+        for j in range(begin, count):
+            T[2, j], T[3, j] = radial_angles(T[2, j], T[3, j], T[8, j])
+    elif code == 1.0:
+        for j in range(begin, count):
+            T[2, j], T[3, j] = along_track_angles(T[2, j], T[3, j], T[8, j])
+    elif code == 2.0:
+        for j in range(begin, count):
+            T[2, j], T[3, j] = orbit_normal_angles(T[2, j], T[3, j], T[8, j])
+    else:
+        for j in range(begin, count):
+            T[2, j], T[3, j] = np.nan, np.nan
 
 
 #: the two compilations of the observer (:func:`_observe_series`): ``CHARGE_ONLY`` for
@@ -326,7 +347,9 @@ def observe(tau, y, p, m1, m2, l0, q0, omega, out):
 @njit(cache=True, inline="always", error_model="numpy")
 def _observe(kind, tau, y, p, m1, m2, l0, q0, omega, out):
     T = np.empty((NCHAN, y.shape[0]))
-    _observe_series(kind, tau, y, 0, y.shape[0], p, m1, m2, l0, q0, omega, T)
+    # begin as an int64, as the ensembles pass it: a literal 0 is another type to
+    # numba, and compiled the observer a third time
+    _observe_series(kind, tau, y, np.int64(0), y.shape[0], p, m1, m2, l0, q0, omega, T)
     for k in range(y.shape[0]):
         for c in range(NCHAN):
             out[k, c] = T[c, k]
