@@ -264,3 +264,33 @@ def test_result_memory_is_reused_only_once_every_view_is_gone():
     gc.collect()
     ensemble.release_buffers()
     assert len(ensemble._results_pool) == 0
+
+
+def test_one_compilation_per_kind_of_the_observer_and_the_stepper(tmp_path):
+    # a single run and an ensemble share the observer's and the stepper's compilations:
+    # their signatures differ in the kind alone (a read-only time array or a literal
+    # argument had been another type to numba, and another compilation of each)
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = """
+import json, numpy as np, coulomb_tether as ct
+from coulomb_tether.dynamics import engine, observe
+short = {"simulation.duration": 3600.0, "simulation.samples": 11}
+for name in ("radial-regulation",):
+    scn = ct.load_scenario(name).replace(short)
+    ct.simulate(scn, model="nonlinear")
+    ct.simulate_ensemble(scn, {"initial.dL": np.array([0.1, 0.2])})
+print(json.dumps({f.__name__: [[str(a) for a in s] for s in f.signatures]
+                  for f in (observe._observe_series, observe._geometry, engine._step_batch)}))
+"""
+    # an empty cache: a dispatcher lists only what it compiled in this process
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env=env).stdout
+    for name, sigs in json.loads(out.splitlines()[-1]).items():
+        assert len(sigs) >= 2, name                  # the charge-only kind and the other
+        assert len({tuple(s[1:]) for s in sigs}) == 1, (name, sigs)
+        assert len({s[0] for s in sigs}) == len(sigs), (name, sigs)

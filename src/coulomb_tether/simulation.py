@@ -47,7 +47,9 @@ def observe_nonlinear(problem, y):
     """
     y = np.ascontiguousarray(y, dtype=float)
     flat = y.reshape(-1, 12)
-    tau = np.ascontiguousarray(np.broadcast_to(problem.tau, y.shape[:-1]).reshape(-1))
+    # a writable copy: the view of an unbroadcast tau is read-only, another type to
+    # numba than the ensembles' times, and compiled the observer once more
+    tau = np.array(np.broadcast_to(problem.tau, y.shape[:-1]).reshape(-1), order="C")
     ch = np.empty((flat.shape[0], NCHAN))
     observe(tau, flat, problem.p, *problem.masses, problem.l0, problem.q0, problem.omega, ch)
     return named(problem, ch.reshape(y.shape[:-1] + (NCHAN,)))
