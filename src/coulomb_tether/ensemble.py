@@ -37,7 +37,8 @@ from .dynamics.layout import CONFIG
 from .dynamics.observe import ANGLE_CODES, NCHAN, STATS, block_size, outputs
 from .dynamics.problem import build, initial_offsets
 from .errors import ScenarioError, check_choice, check_count
-from .metrics import RUN_METRICS, SETTLE_DL, final_orbit_start, finish, out_of_plane_angle
+from .metrics import (MEASURES, RUN_METRICS, SETTLE_DL, final_orbit_start, finish,
+                      out_of_plane_angle)
 
 #: per-run statistics of ``reduce="summary"`` (over the last ``tail`` of the run)
 SUMMARY = STATS
@@ -372,8 +373,7 @@ def _dataset(scenario, problem, arrays, out, status, t_stop, n_steps, reduce, ta
     data = {}
     if reduce == "metrics":
         metrics = finish(out[0], problem.time, status, t_stop / problem.omega)
-        for var in ("settling_time", "max_abs_dL", "max_abs_q1", "saturated_time",
-                    "final_dL", "final_out_of_plane"):
+        for var in MEASURES:
             _, unit, long_name = RUN_METRICS[var]
             data[var] = (("run",), metrics[var], {"units": unit, "long_name": long_name})
     else:

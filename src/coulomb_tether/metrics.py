@@ -54,6 +54,9 @@ RUN_METRICS = {
     "t_stop": ("f8", "s", "time the run ended"),
 }
 
+#: the measured metrics: all but the run's outcome (``status``, ``t_stop``)
+MEASURES = tuple(name for name in RUN_METRICS if name not in ("status", "t_stop"))
+
 #: the settling threshold on |dL| unless told otherwise, m
 SETTLE_DL = 0.01
 

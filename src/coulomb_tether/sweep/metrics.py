@@ -9,12 +9,10 @@ hurwitz : 0 or 1
     ``ctether analyze``).
 """
 
-from ..metrics import RUN_METRICS
+from ..metrics import MEASURES, RUN_METRICS
 
 #: metric name -> (dtype, unit, long name), in the order of the dataset
-METRICS = {name: RUN_METRICS[name] for name in
-           ("settling_time", "max_abs_dL", "max_abs_q1", "saturated_time", "final_dL",
-            "final_out_of_plane")}
+METRICS = {name: RUN_METRICS[name] for name in MEASURES}
 METRICS["hurwitz"] = ("i1", "1", "1 when the coupled linear modes are Hurwitz")
 METRICS["status"] = RUN_METRICS["status"]
 METRICS["t_stop"] = RUN_METRICS["t_stop"]
