@@ -266,6 +266,7 @@ def test_result_memory_is_reused_only_once_every_view_is_gone():
     assert len(ensemble._results_pool) == 0
 
 
+@pytest.mark.slow
 def test_one_compilation_per_kind_of_the_observer_and_the_stepper(tmp_path):
     # a single run and an ensemble share the observer's and the stepper's compilations:
     # their signatures differ in the kind alone (a read-only time array or a literal
