@@ -123,19 +123,19 @@ def test_compiled_angles_equal_configuration_kinematics(name, code):
 
 
 def test_heyoka_engine_falls_back_with_clear_message(table41, monkeypatch):
-    from coulomb_tether.dynamics import taylor
+    from coulomb_tether.dynamics import heyoka_peer
 
     problem = build(table41.replace({"simulation.duration": 20000.0, "simulation.samples": 11}))
-    monkeypatch.setattr(taylor, "available", lambda: False)
+    monkeypatch.setattr(heyoka_peer, "available", lambda: False)
     with pytest.warns(RuntimeWarning, match="optional heyoka package"):
         y = propagate(problem, engine="heyoka")
     assert np.array_equal(y, propagate(problem))
 
 
 def test_heyoka_engine_agrees_when_installed(table41):
-    from coulomb_tether.dynamics import taylor
+    from coulomb_tether.dynamics import heyoka_peer
 
-    if not taylor.available():
+    if not heyoka_peer.available():
         pytest.skip("heyoka is an optional extra (pip install -e '.[bench]')")
     problem = build(table41.replace({"simulation.duration": 43200.0, "simulation.samples": 51}))
     assert np.abs(propagate(problem, engine="heyoka") - propagate(problem)).max() < 1e-11

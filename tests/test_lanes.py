@@ -6,13 +6,18 @@ of one), whatever its lane mates, their order, the block size or the thread coun
 the vectorised charge-only path and on the general path (thrusters, perturbations,
 plasma, the inertial and the linear models), and when some lanes stop early and take
 the next run.
+
+Charge-only runs and the linear model go to the Taylor series by the engine's rule
+(:func:`~coulomb_tether.dynamics.engine.uses_series`), one run at a time; ``method =
+"pair"`` sends them to the Runge-Kutta lanes instead (the stepper the rule uses for
+every other run), so both engines are held to the same properties.
 """
 
 import numpy as np
 import pytest
 
 from coulomb_tether import load_scenario
-from coulomb_tether.dynamics import engine
+from coulomb_tether.dynamics import engine, taylor
 from coulomb_tether.dynamics.equations import LANES, MODELS, lean, linear_params, to_inertial
 from coulomb_tether.dynamics.problem import build, initial_offsets
 
@@ -30,19 +35,26 @@ def _initial_states(problem, scenario, n, seed, **spread):
     return Y0
 
 
-def _batch(model, Y0, P, tau, rtol, atol, contact, max_steps=10_000_000):
+METHODS = ("rule", "pair")
+
+
+def _batch(model, Y0, P, tau, rtol, atol, contact, max_steps=10_000_000, method="rule"):
     n = Y0.shape[0]
     out = np.full((n, tau.size, Y0.shape[1]), np.nan)
     status, t_stop, steps = np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64)
-    engine.integrate_batch(model, Y0, P, tau, rtol, atol, contact, max_steps, out, status,
-                           t_stop, steps)
+    if method == "pair":
+        engine._step_batch(engine.ANY, model, Y0, P, tau, rtol, atol, contact, max_steps,
+                           out, status, t_stop, steps)
+    else:
+        engine.integrate_batch(model, Y0, P, tau, rtol, atol, contact, max_steps, out,
+                               status, t_stop, steps)
     return out, status, t_stop, steps
 
 
-def _single(model, y0, p, tau, rtol, atol, contact, max_steps=10_000_000):
+def _single(model, y0, p, tau, rtol, atol, contact, max_steps=10_000_000, method="rule"):
     out = np.full((tau.size, y0.size), np.nan)
-    status, t_stop, steps = engine.integrate(model, y0, p, tau, rtol, atol, contact,
-                                             max_steps, out)
+    run = engine._integrate_any if method == "pair" else engine.integrate
+    status, t_stop, steps = run(model, y0, p, tau, rtol, atol, contact, max_steps, out)
     return out, status, t_stop, steps
 
 
@@ -78,11 +90,28 @@ def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, v
     problem, Y0, P = _nonlinear_case(name, overrides, dynamics)
     if dynamics == "relative":
         assert bool(lean(problem.p)) == vectorised
-    _assert_runs_equal_singles(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
-                               problem.atol, np.zeros(RUNS))
+    series = engine.uses_series(MODELS[dynamics], problem.p, problem.rtol)
+    assert series == vectorised          # the charge-only runs go to the series
+    for method in METHODS if series else ("rule",):
+        _assert_runs_equal_singles(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
+                                   problem.atol, np.zeros(RUNS), method=method)
 
 
-def test_linear_model_lanes_equal_single_runs():
+def test_a_mixed_batch_gives_each_run_its_own_engine_and_bits():
+    """Charge-only runs (series) and plasma runs (pair) in one batch, interleaved."""
+    problem, Y0, P = _nonlinear_case("radial-regulation")
+    plasma = build(load_scenario("radial-regulation").replace(
+        {"simulation.duration": 20000.0, "simulation.samples": 57,
+         "plasma.debye_length": 40.0}))
+    P[1::3] = plasma.p
+    kinds = [bool(engine.uses_series(0, P[k], problem.rtol)) for k in range(RUNS)]
+    assert kinds == [k % 3 != 1 for k in range(RUNS)]
+    _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,
+                               np.zeros(RUNS))
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_linear_model_lanes_equal_single_runs(method):
     rng = np.random.default_rng(3)
     n = 6
     A = rng.normal(size=(n, n)) - 3.0 * np.eye(n)
@@ -90,7 +119,8 @@ def test_linear_model_lanes_equal_single_runs():
     Y0 = rng.normal(size=(RUNS, n))
     P = np.broadcast_to(p, (RUNS, p.size)).copy()
     tau = np.linspace(0.0, 5.0, 41)
-    _assert_runs_equal_singles(MODELS["linear"], Y0, P, tau, 1e-11, 1e-13, np.zeros(RUNS))
+    _assert_runs_equal_singles(MODELS["linear"], Y0, P, tau, 1e-11, 1e-13, np.zeros(RUNS),
+                               method=method)
 
 
 def test_result_does_not_depend_on_order_block_or_threads():
@@ -98,11 +128,14 @@ def test_result_does_not_depend_on_order_block_or_threads():
 
     problem, Y0, P = _nonlinear_case("radial-regulation")
     tau, rtol, atol = problem.tau, problem.rtol, problem.atol
-    ref = _batch(0, Y0, P, tau, rtol, atol, np.zeros(RUNS))
     perm = np.random.default_rng(5).permutation(RUNS)
-    shuffled = _batch(0, Y0[perm], P[perm], tau, rtol, atol, np.zeros(RUNS))
-    for a, b in zip(ref, shuffled):
-        assert np.array_equal(a[perm], b)
+    for method in METHODS:
+        ref = _batch(0, Y0, P, tau, rtol, atol, np.zeros(RUNS), method=method)
+        shuffled = _batch(0, Y0[perm], P[perm], tau, rtol, atol, np.zeros(RUNS),
+                          method=method)
+        for a, b in zip(ref, shuffled):
+            assert np.array_equal(a[perm], b)
+    ref = _batch(0, Y0, P, tau, rtol, atol, np.zeros(RUNS))
     previous = numba.get_num_threads()
     try:
         for threads, block in ((1, 3), (numba.config.NUMBA_NUM_THREADS, 11)):
@@ -118,7 +151,8 @@ def test_result_does_not_depend_on_order_block_or_threads():
         numba.set_num_threads(previous)
 
 
-def test_stopped_runs_free_their_lanes_without_touching_the_others(table41):
+@pytest.mark.parametrize("method", METHODS)
+def test_stopped_runs_free_their_lanes_without_touching_the_others(table41, method):
     """Collisions, non-finite states and the step budget stop single lanes; the lane
     takes the next run and every run still matches its single integration."""
     scn = table41.replace({"simulation.duration": 43200.0, "simulation.samples": 101})
@@ -133,7 +167,7 @@ def test_stopped_runs_free_their_lanes_without_touching_the_others(table41):
     P = np.broadcast_to(problem.p, (RUNS, problem.p.size)).copy()
     contact = np.full(RUNS, (problem.radii[0] + problem.radii[1]) / problem.l0)
     out, status, t_stop, _ = _assert_runs_equal_singles(
-        0, Y0, P, problem.tau, problem.rtol, problem.atol, contact)
+        0, Y0, P, problem.tau, problem.rtol, problem.atol, contact, method=method)
     assert list(np.flatnonzero(status == 1)) == colliding
     assert status[9] == 2 and (status[[k for k in range(RUNS)
                                        if k not in colliding + [9]]] == 0).all()
@@ -143,11 +177,13 @@ def test_stopped_runs_free_their_lanes_without_touching_the_others(table41):
     # the step budget stops every lane at the same count
     out, status, t_stop, steps = _assert_runs_equal_singles(
         0, Y0[:LANES + 3], P[:LANES + 3], problem.tau, problem.rtol, problem.atol,
-        np.zeros(LANES + 3), max_steps=25)
-    assert (status[np.isfinite(Y0[:LANES + 3]).all(axis=1)] == 4).all()
+        np.zeros(LANES + 3), max_steps=5, method=method)
+    finite = np.isfinite(Y0[:LANES + 3]).all(axis=1)
+    assert (status[finite] == 4).all() and (steps[finite] == 5).all()
 
 
-def test_blow_ups_and_degenerate_intervals():
+@pytest.mark.parametrize("method", METHODS)
+def test_blow_ups_and_degenerate_intervals(method):
     """A NaN derivative at the start and a solution overflowing mid-run both end with
     status 2 (non-finite state), not a step-size underflow; a zero-length interval
     returns the initial state at every sample."""
@@ -155,7 +191,7 @@ def test_blow_ups_and_degenerate_intervals():
     Y0 = Y0[:3].copy()
     Y0[1] = 0.0                               # both craft at the chief: 0/0 in the RHS
     out, status, t_stop, _ = _assert_runs_equal_singles(
-        0, Y0, P[:3], problem.tau, problem.rtol, problem.atol, np.zeros(3))
+        0, Y0, P[:3], problem.tau, problem.rtol, problem.atol, np.zeros(3), method=method)
     assert list(status) == [0, 2, 0] and t_stop[1] == problem.tau[0]
     n = 4
     A = 50.0 * np.eye(n)                      # e^(50 t) overflows at ln(DBL_MAX)/50 = 14.196
@@ -163,20 +199,33 @@ def test_blow_ups_and_degenerate_intervals():
     Yl = np.ones((3, n))
     Pl = np.broadcast_to(linear_params(A), (3, 1 + n * n)).copy()
     _, status, t_stop, _ = _assert_runs_equal_singles(MODELS["linear"], Yl, Pl, tau,
-                                                      1e-10, 1e-12, np.zeros(3))
+                                                      1e-10, 1e-12, np.zeros(3),
+                                                      method=method)
     # the last finite state comes before the overflow, within a step (measured 14.043)
     overflow = np.log(np.finfo(float).max) / 50.0
-    assert (status == 2).all() and (t_stop > 13.9).all() and (t_stop < overflow).all()
+    if method == "pair":
+        assert (status == 2).all() and (t_stop > 13.9).all() and (t_stop < overflow).all()
+    else:
+        # the series of order p overflows first: its last coefficient is formed as
+        # 50 x_(p-1) = x(t) 50^p / (p-1)!, finite up to t = (ln DBL_MAX - ln(50^p/(p-1)!))
+        # / 50 (13.578 for p = 13; measured 13.585, within a step of 0.014)
+        from math import lgamma, log
+
+        p = taylor.order(1e-10)
+        first = (np.log(np.finfo(float).max) - (p * log(50.0) - lgamma(p))) / 50.0
+        assert (status == 2).all() and (np.abs(t_stop - first) < 0.05).all()
     out, status, t_stop, steps = _batch(0, Y0[[0, 2]], P[:2], np.zeros(3), problem.rtol,
-                                        problem.atol, np.zeros(2))
+                                        problem.atol, np.zeros(2), method=method)
     assert (status == 0).all() and (steps == 0).all()
     assert np.array_equal(out, np.repeat(Y0[[0, 2]][:, None, :], 3, axis=1))
 
 
-def test_contact_time_from_the_interpolant_matches_an_independent_integrator(table41):
-    """The lanes find a contact by bisecting Verner's interpolant; solve_ivp (DOP853,
-    its own dense output and root finder) on the same right-hand side finds the same
-    time."""
+@pytest.mark.parametrize("method", METHODS)
+def test_contact_time_from_the_interpolant_matches_an_independent_integrator(table41,
+                                                                             method):
+    """The engines find a contact by bisecting the series or Verner's interpolant;
+    solve_ivp (DOP853, its own dense output and root finder) on the same right-hand
+    side finds the same time."""
     from scipy.integrate import solve_ivp
 
     from coulomb_tether.dynamics.equations import rhs
@@ -192,7 +241,7 @@ def test_contact_time_from_the_interpolant_matches_an_independent_integrator(tab
     P = np.broadcast_to(problem.p, (Y0.shape[0], problem.p.size)).copy()
     contact = (problem.radii[0] + problem.radii[1]) / problem.l0
     _, status, t_stop, _ = _batch(0, Y0, P, problem.tau, problem.rtol, problem.atol,
-                                  np.full(Y0.shape[0], contact))
+                                  np.full(Y0.shape[0], contact), method=method)
     assert (status == 1).all()
 
     def fun(t, y):

@@ -163,7 +163,10 @@ def test_channel_matches_independent_model(case, dynamics, channel):
                                f"{ref[channel][worst]!r})")
 
 
-@pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.parametrize("case", [
+    # the smooth case's tightened oracle takes about a minute: it runs with -m slow
+    pytest.param(c, marks=pytest.mark.slow) if c == "radial-expand-smooth" else c
+    for c in CASES])
 def test_independent_model_is_converged(case):
     """Tightening the independent model's tolerances moves each channel by less than a
     tenth of the tolerance it is held to."""

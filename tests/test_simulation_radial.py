@@ -151,7 +151,9 @@ def test_collision_is_reported_with_time(table41):
     # the same crossing found independently by solve_ivp's event location
     with pytest.raises(CollisionError) as ref:
         propagate(build(scn), engine="scipy")
-    assert info.value.time == pytest.approx(ref.value.time, abs=1e-12)   # measured 3e-14 s
+    # measured 1.0e-12 s at the default tolerance (the Taylor series; Verner's pair gave
+    # 3e-14 s): both converge to 24.939184281066(8) s at rtol 1e-14 and 3e-14
+    assert info.value.time == pytest.approx(ref.value.time, abs=2e-12)
     # closing from 25.5 m to contact at r1 + r2 = 1 m at 1 m/s: 24.5 s; the charge
     # feedback's C2~ dL' term brakes the approach (measured 24.94 s)
     assert info.value.time == pytest.approx(24.5, rel=0.03)

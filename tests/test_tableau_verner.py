@@ -189,8 +189,10 @@ def test_order_of_convergence_on_a_linear_model_against_expm():
 
 
 def test_engine_error_against_expm_falls_with_its_steps():
-    """The compiled engine itself on the linear model (the same kernel as every other
-    model): its error against expm over its accepted steps falls as N^-9."""
+    """The compiled Runge-Kutta stepper itself on the linear model (the same kernel as
+    every other model; the engine's rule gives the linear model to the Taylor series,
+    so the stepper is called directly): its error against expm over its accepted
+    steps falls as N^-9."""
     rng = np.random.default_rng(5)
     M = rng.normal(size=(6, 6))
     M = 0.5 * (M - M.T) - 0.05 * np.eye(6)
@@ -200,8 +202,8 @@ def test_engine_error_against_expm_falls_with_its_steps():
     steps, errs = [], []
     for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
         out = np.empty((tau.size, 6))
-        status, _, n = engine.integrate(MODELS["linear"], y0, linear_params(M), tau, rtol,
-                                        rtol, 0.0, 10**6, out)
+        status, _, n = engine._integrate_lean(MODELS["linear"], y0, linear_params(M), tau,
+                                              rtol, rtol, 0.0, 10**6, out)
         assert status == 0
         steps.append(n)
         errs.append(np.abs(out - exact).max())

@@ -49,7 +49,9 @@ class Mutant:
 
 # Test files by what they check.
 CHANNELS = ("tests/test_channels.py",)
-ENGINE = ("tests/test_engine.py", "tests/test_channels.py")
+ENGINE = ("tests/test_engine.py", "tests/test_channels.py", "tests/test_taylor.py")
+TAYLOR = ("tests/test_taylor.py", "tests/test_lanes.py")
+TS = PKG + "dynamics/taylor.py"
 RADIAL = ("tests/test_configurations_radial.py", "tests/test_simulation_radial.py")
 ALONG = ("tests/test_configurations_along_track.py",)
 NORMAL = ("tests/test_configurations_orbit_normal.py",)
@@ -260,6 +262,39 @@ MUTANTS = [
            '    15: "0.04834231373823958314376726739772871714902",',
            '    15: "0.04844231373823958314376726739772871714902",',
            ("tests/test_tableau_verner.py",)),
+    # --- the Taylor series (charge-only equations, linear model, step rule) ---------
+    Mutant("taylor-sqrt-recurrence", TS, "A[m, _L] = (Pm - sl) / (2.0 * L0)",
+           "A[m, _L] = (Pm + sl) / (2.0 * L0)", TAYLOR),
+    Mutant("taylor-square-middle", TS, "            sa = 2.0 * (ax + ay + az) + (X[h, 0]",
+           "            sa = 1.0 * (ax + ay + az) + (X[h, 0]", TAYLOR),
+    Mutant("taylor-power-exponent", TS, "ua = (-1.5 * ua1 - ua2) / (k * wa0)",
+           "ua = (-1.5 * ua1 + ua2) / (k * wa0)", TAYLOR),
+    Mutant("taylor-inverse-cube", TS, "mk = (-3.0 * m1 - m2) / (k * L0)",
+           "mk = (-2.0 * m1 - m2) / (k * L0)", TAYLOR),
+    Mutant("taylor-range-rate", TS, "A[k, _Q] = -lr2 * (g1 * A[k, _L] + g2 * (m * A[m, _L]))",
+           "A[k, _Q] = -lr2 * (g1 * A[k, _L] + g2 * (k * A[m, _L]))", TAYLOR),
+    Mutant("taylor-hill-radial", TS,
+           "X[m, 3] = (2.0 * X[k, 4] + Rn * ca + gax + w1 * fx) * ik",
+           "X[m, 3] = (2.0 * X[k, 4] + gax + w1 * fx) * ik", TAYLOR),
+    Mutant("taylor-craft2-weight", TS, "X[m, 10] = (-2.0 * X[k, 9] + gby - w2 * fy) * ik",
+           "X[m, 10] = (-2.0 * X[k, 9] + gby + w2 * fy) * ik", TAYLOR),
+    Mutant("taylor-out-of-plane", TS, "X[m, 5] = (gaz - X[k, 2] + w1 * fz) * ik",
+           "X[m, 5] = (gaz + X[k, 2] + w1 * fz) * ik", TAYLOR),
+    Mutant("taylor-linear-transpose", TS, "acc += a[1 + i * n + j] * X[k, j]",
+           "acc += a[1 + j * n + i] * X[k, j]", TAYLOR),
+    Mutant("taylor-order-rule", TS, "int(math.ceil(1.0 - 0.5 * math.log(rtol)))",
+           "int(math.ceil(0.5 - 0.5 * math.log(rtol)))", TAYLOR),
+    Mutant("taylor-step-safety", TS, "shrink = math.exp(-2.0 - _SAFETY_EXP / (p - 1))",
+           "shrink = math.exp(-1.0 - _SAFETY_EXP / (p - 1))", TAYLOR),
+    Mutant("taylor-mixed-scale", TS, "scale = max(n0, floor)", "scale = n0", TAYLOR),
+    Mutant("taylor-sample-offset", TS, "acc[o + j] = acc[o + j] * T[j] + c",
+           "acc[o + j] = acc[o + j] * T[0] + c", TAYLOR),
+    Mutant("taylor-contact-bisection", TS, "if _separation(ym) < contact:",
+           "if _separation(ym) > contact:", TAYLOR),
+    Mutant("engine-series-rule", PKG + "dynamics/taylor.py", "if not rtol <= RTOL_MAX:",
+           "if not rtol < RTOL_MAX:", TAYLOR),
+    Mutant("engine-mixed-scatter", PKG + "dynamics/engine.py",
+           "        out[r] = outr[j]\n", "        out[rest[0]] = outr[j]\n", TAYLOR),
     Mutant("linear-psi-dl-disturbance", PKG + "configurations/base.py",
            "    return [0, -2 * rate / l_ref, 0, -accel, 0, 0]",
            "    return [0, -1 * rate / l_ref, 0, -accel, 0, 0]",

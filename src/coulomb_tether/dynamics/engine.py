@@ -1,4 +1,12 @@
-"""The propagation engine: Verner's 9(8) Runge-Kutta pair, adaptive, compiled with numba.
+"""The propagation engine: Verner's 9(8) Runge-Kutta pair, adaptive, compiled with numba,
+and the rule that gives the runs it covers to the Taylor series (:mod:`.taylor`).
+
+Which method integrates a run (:func:`uses_series`): the charge-only relative
+equations and the linear model, at ``rtol <= taylor.RTOL_MAX``, go to the Taylor
+series; every other run (thrusters, charge limit, plasma, reference profiles,
+perturbations, the inertial and time-varying linear models, and looser tolerances)
+to the pair below. The rule reads only the run's own model, parameters and tolerance,
+so a run takes the same path, and gets the same bits, alone and in any ensemble.
 
 The method is Verner's "most efficient" 9(8) pair (:mod:`.tableaus`, checked against
 the order conditions in ``tests/test_tableau_verner.py``): 16 stages per step, a
@@ -38,6 +46,7 @@ Status codes returned by the kernels (:data:`STATUS`):
 import numpy as np
 from numba import njit, prange
 
+from . import taylor
 from .equations import LANES, MODELS, lean, rhs, rhs_linear, rhs_relative_lanes
 from .layout import NLEAN
 from .tableaus import N_STAGES, N_STAGES_DENSE, verner98
@@ -63,6 +72,7 @@ SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 #: None (``if kind is LEAN``), and on no other argument value.
 LEAN, ANY = None, 1
 _LINEAR = MODELS["linear"]
+_RELATIVE = MODELS["relative"]
 
 
 def _terms(rows):
@@ -274,9 +284,61 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
         stopped are left untouched.
     status, t_stop, n_steps : (runs,) arrays
         Receive each run's status code (:data:`STATUS`), final time and accepted steps.
+
+    Runs the Taylor series covers (:func:`uses_series`) are integrated by it, one by
+    one; the others by the Runge-Kutta stepper, side by side. A run takes the same
+    path, and gets the same bits, whatever else is in the batch.
     """
-    _step_batch(ANY, model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
-                t_stop, n_steps)
+    runs = Y0.shape[0]
+    series = np.zeros(runs, np.bool_)
+    n_series = 0
+    for r in range(runs):
+        if uses_series(model, P[r], rtol):
+            series[r] = True
+            n_series += 1
+    if n_series == 0:
+        _step_batch(ANY, model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
+                    t_stop, n_steps)
+        return
+    for r in range(runs):
+        if series[r]:
+            status[r], t_stop[r], n_steps[r] = taylor.integrate_run(
+                model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps, out[r])
+    if n_series == runs:
+        return
+    # the rest: gathered, stepped together, scattered back
+    rest = np.flatnonzero(~series)
+    k = rest.size
+    Y0r = np.empty((k, Y0.shape[1]))
+    Pr = np.empty((k, P.shape[1]))
+    cr = np.empty(k)
+    outr = np.empty((k, out.shape[1], out.shape[2]))
+    sr = np.empty(k, status.dtype)
+    tr = np.empty(k)
+    nr = np.empty(k, n_steps.dtype)
+    for j in range(k):
+        Y0r[j] = Y0[rest[j]]
+        Pr[j] = P[rest[j]]
+        cr[j] = contact[rest[j]]
+        outr[j] = out[rest[j]]
+    _step_batch(ANY, model, Y0r, Pr, t_eval, rtol, atol, cr, max_steps, outr, sr, tr, nr)
+    for j in range(k):
+        r = rest[j]
+        out[r] = outr[j]
+        status[r], t_stop[r], n_steps[r] = sr[j], tr[j], nr[j]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def uses_series(model, p, rtol):
+    """True when a run of ``model`` with parameters ``p`` at relative tolerance
+    ``rtol`` is integrated by Taylor series (:mod:`.taylor`), else by Verner's pair.
+
+    The rule: the series for the smooth models it covers (the charge-only relative
+    equations, :func:`~.equations.lean`, and the linear model) at ``rtol <=
+    taylor.RTOL_MAX``; the pair for every other run, and for looser tolerances.
+    """
+    lean_run = model == _RELATIVE and lean(p)
+    return taylor.covers(model, p, rtol, lean_run)
 
 
 @njit(cache=True, error_model="numpy")
@@ -524,14 +586,18 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
     """Integrate one run: :func:`integrate_batch` with a batch of one.
 
     ``y0`` (n,), ``p`` (n_params,), ``contact`` a float, ``out`` (len(t_eval), n).
-    The linear model and charge-only relative runs (``lean(p)``) go to the :data:`LEAN`
-    stepper, any other run to the :data:`ANY` one; both give every run the bits
+    A run the series covers (:func:`uses_series`) goes to :mod:`.taylor`; of the rest,
+    the linear model and charge-only relative runs (``lean(p)``) go to the :data:`LEAN`
+    stepper, any other run to the :data:`ANY` one; all give every run the bits
     :func:`integrate_batch` gives it.
 
     Returns
     -------
     (status, t_stop, n_steps)
     """
+    if uses_series(model, p, rtol):
+        return taylor.integrate_run(model, y0, p, t_eval, rtol, atol, contact, max_steps,
+                                    out)
     lean_run = model == _LINEAR or (model == MODELS["relative"] and lean(p))
     kernel = _integrate_lean if lean_run else _integrate_any
     return kernel(model, y0, p, t_eval, rtol, atol, contact, max_steps, out)

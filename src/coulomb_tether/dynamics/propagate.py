@@ -23,13 +23,13 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
     ----------
     problem : coulomb_tether.dynamics.problem.Problem
     engine : {"numba", "scipy", "heyoka"}
-        ``"numba"``: the compiled Verner 9(8) engine
-        (:mod:`coulomb_tether.dynamics.engine`); ``"scipy"``:
+        ``"numba"``: the compiled engine (:mod:`coulomb_tether.dynamics.engine`: the
+        Taylor series for charge-only runs, Verner's 9(8) pair for the rest); ``"scipy"``:
         :func:`scipy.integrate.solve_ivp` (DOP853) on the same compiled right-hand side,
         an independent integrator (its own method, step control and dense output) but
         not an independent model; ``"heyoka"``: the optional Taylor
         integrator
-        (:mod:`coulomb_tether.dynamics.taylor`), falling back to ``"numba"`` with a
+        (:mod:`coulomb_tether.dynamics.heyoka_peer`), falling back to ``"numba"`` with a
         warning when heyoka is not installed.
     rtol, atol : float, optional
         Override the problem's tolerances (nondimensional state).
@@ -49,17 +49,17 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
     if engine == "scipy":
         return propagate_scipy(problem, rtol=rtol, atol=atol, dynamics=dynamics)
     if engine == "heyoka":
-        from . import taylor
+        from . import heyoka_peer
 
-        if not taylor.available():
+        if not heyoka_peer.available():
             warnings.warn("engine='heyoka' needs the optional heyoka package "
                           "(pip install 'coulomb-tether[bench]'); using the compiled "
                           "Verner 9(8) engine instead", RuntimeWarning, stacklevel=3)
-        elif not taylor.supports(problem):
+        elif not heyoka_peer.supports(problem):
             raise ValueError("engine = 'heyoka': covers charge control without "
                              "thrusters, perturbations or plasma; use engine='numba'")
         else:
-            y, outcome = taylor.propagate(problem)
+            y, outcome = heyoka_peer.propagate(problem)
             if y.shape[0] != problem.tau.size or not np.isfinite(y).all():
                 raise IntegrationError(problem.tau[min(y.shape[0], problem.tau.size) - 1]
                                        / problem.omega, f"heyoka stopped: {outcome}")

@@ -1,87 +1,461 @@
-"""Optional engine: heyoka's Taylor integrator on the Encke relative form.
+"""The Taylor-series engine: the charge-only equations and the linear model, to any order.
 
-heyoka (``pip install coulomb-tether[bench]``) integrates to about 1e-14 m over three
-days at the speed of the default engine (see benchmarks/README.md). It covers the
-charge-controlled formations (no thrusters or perturbations). When heyoka is missing,
-:func:`available` is False and callers fall back to the compiled engine.
+Each step expands the solution about the current state in its Taylor series, to order
+``p``, by automatic differentiation of the right-hand side: every intermediate
+quantity of the equations (the separation r, L^2, L, L^-3, the commanded charge, the
+gravity factor 1 - (r/R)^-3 of each craft) carries its own series, and one more
+coefficient of each follows from the ones before by the recurrence of its operation
+(a product is a Cauchy sum, a power ``w^a`` follows from ``w (w^a)' = a w' w^a``).
+The step is a polynomial evaluation, and so is every sample inside it: the dense
+output is the series itself, exact to the step's own accuracy, at no extra cost of
+the right-hand side.
+
+Order and step (Jorba and Zou, Exp. Math. 14, 2005, as heyoka uses them): for a
+tolerance eps the order is ``p = ceil(1 - ln(eps) / 2)`` and the step
+``h = rho exp(-2 - 0.7 / (p - 1))``, with rho the radius of convergence estimated from
+the last two coefficients, ``min((s / |x_{p-1}|)^(1/(p-1)), (s / |x_p|)^(1/p))`` (max
+norms over the state). ``s = max(|x_0|, atol / rtol)`` mixes the tolerances: relative
+to the state where it is larger than atol/rtol, absolute below. A step is never
+rejected: the rule sets it before it is taken.
+
+Why it is the engine of the charge-only runs: on W1 of ``benchmarks/README.md`` it
+takes 86 steps of order 15 at the default tolerance, where Verner's 9(8) pair takes
+164 steps of 20 evaluations, and its 2,001 samples cost one polynomial each. The
+recurrences are written with several independent sums in each loop, so that a single
+run keeps the processor's pipelines full; each run is computed alone, so an ensemble
+gives every run the bits it gets alone.
+
+Covered: the charge-only relative equations (:func:`~.equations.lean`: charge control
+about a constant reference, vacuum, no limit, no thrusters or perturbations) and the
+constant-coefficient linear model. Everything else (charge saturation and thrust
+laws, whose kinks a series does not see; plasma, profiles, perturbations) stays on the
+Runge-Kutta engine (:mod:`.engine`, whose :func:`~.engine.integrate_batch` dispatches).
+
+Status codes are the engine's (:data:`coulomb_tether.dynamics.engine.STATUS`).
 """
 
+import math
+
 import numpy as np
+from numba import njit
 
-from .layout import CONFIG, INV_DEBYE, L_REF, PERTURB1, PERTURB2, Q_MAX, REF_KIND
+from .layout import C1, C2, L_REF, Q_REF, RN, W1, W2
+
+#: model codes the series covers (:data:`~.equations.MODELS`)
+RELATIVE, LINEAR = 0, 2
+#: the loosest relative tolerance given to the series: looser ones go to the
+#: Runge-Kutta pair, whose steps grow with the tolerance (a series' step is bounded by
+#: its radius of convergence, rho / e^2, whatever the tolerance)
+RTOL_MAX = 1e-8
+#: floating-point contraction only (a * b + c as one fused multiply-add, rounded once):
+#: no reassociation, so every sum keeps its order and a run its bits on a machine
+_FMA = {"contract"}
+#: the Jorba-Zou safety: the step is rho exp(-2 - 0.7 / (p - 1))
+_SAFETY_EXP = 0.7
+
+# columns of the auxiliary series of the relative equations
+_R = 0          # 0..2: r = rho1 - rho2
+_P = 3          # L^2
+_L = 4          # L
+_M = 5          # L^-3
+_Q = 6          # commanded charge product
+_S = 7          # Q L^-3
+_QA = 8         # q of craft 1, 2: (2 Rn x + |rho|^2) / Rn^2
+_UA = 10        # (1 + q)^-3/2 of craft 1, 2
+_CA = 12        # 1 - (1 + q)^-3/2 of craft 1, 2
+_DQA = 14       # k q_k of craft 1, 2 (the power recurrences' weights, formed once)
+_DUA = 16       # k u_k of craft 1, 2
+_DL = 18        # k L_k
+_DM = 19        # k M_k
+#: columns of the auxiliary series of :func:`jet_relative`
+NAUX = 20
 
 
-def available():
-    """True when heyoka can be imported."""
-    try:
-        import heyoka  # noqa: F401
-    except ImportError:
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def order(rtol):
+    """The order of the series for relative tolerance ``rtol``: ceil(1 - ln(rtol) / 2)."""
+    return max(2, int(math.ceil(1.0 - 0.5 * math.log(rtol))))
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def covers(model, p, rtol, lean_run):
+    """True when the series integrates a run of ``model`` with parameters ``p``.
+
+    ``lean_run`` is :func:`~.equations.lean` of ``p`` (the caller has it).
+    """
+    if not rtol <= RTOL_MAX:
         return False
-    return True
+    return model == LINEAR or (model == RELATIVE and lean_run)
 
 
-def supports(problem):
-    """True for charge control about a constant reference: no thrusters, perturbations,
-    plasma, reference profile or charge limit (the Taylor system is built for that)."""
-    p = problem.p
-    return (p[CONFIG] == 0 and not np.any(p[PERTURB1:PERTURB2 + 3] != 0)
-            and p[INV_DEBYE] == 0 and p[REF_KIND] == 0 and p[Q_MAX] == 0)
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def _gravity_start(X, A, o, c, Rn):
+    """Order 0 of the gravity series of the craft at state offset ``o`` (column c)."""
+    x, y, z = X[0, o], X[0, o + 1], X[0, o + 2]
+    q = (2.0 * Rn * x + x * x + y * y + z * z) / (Rn * Rn)
+    s = math.sqrt(1.0 + q)
+    A[0, _QA + c] = q
+    A[0, _UA + c] = 1.0 / (s * s * s)
+    # 1 - s^-3 without cancellation (as :func:`.equations.gravity_difference`)
+    A[0, _CA + c] = q * (s * s + s + 1.0) / ((s + 1.0) * s * s * s)
 
 
-def system(problem):
-    """The Encke equations of ``problem`` as heyoka's ``[(variable, expression), ...]``."""
-    import heyoka as hy
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref):
+    """Taylor coefficients 1..p of the charge-only relative equations into ``X``.
 
-    p = problem.p
-    Rn, w1, w2, qref, C1, C2, lref = (float(v) for v in p[:L_REF + 1])
-    st = hy.make_vars(*[f"y{i}" for i in range(12)])
-    x1, v1, x2, v2 = st[0:3], st[3:6], st[6:9], st[9:12]
-    r = [a - b for a, b in zip(x1, x2)]
-    rd = [a - b for a, b in zip(v1, v2)]
-    L = hy.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
-    Ld = (r[0] * rd[0] + r[1] * rd[1] + r[2] * rd[2]) / L
-    s = (qref - C1 * (L - lref) - C2 * Ld) / L**3           # Eq. 4.18, 4.20 / Q0
+    ``X`` (p + 1, 12) holds the state in row 0 (``[rho1, rho1', rho2, rho2']``); row
+    k receives the coefficient of tau^k. ``A`` (p + 1, :data:`NAUX`) receives the auxiliary
+    series. Parameters as in :func:`~.equations.rhs_relative_lanes`.
 
-    def craft(x, v, wc):
-        q = (2.0 * Rn * x[0] + x[0] ** 2 + x[1] ** 2 + x[2] ** 2) / Rn**2
-        sq = hy.sqrt(1.0 + q)
-        c = q * (sq**2 + sq + 1.0) / ((sq + 1.0) * sq**3)
-        g = [-x[0] + c * (Rn + x[0]), -x[1] + c * x[1], -x[2] + c * x[2]]
-        return [v[0], v[1], v[2],
-                2.0 * v[1] + x[0] + g[0] + wc * s * r[0],
-                -2.0 * v[0] + x[1] + g[1] + wc * s * r[1],
-                g[2] + wc * s * r[2]]
-
-    return list(zip(st, craft(x1, v1, w1) + craft(x2, v2, -w2)))
-
-
-def integrator(problem, tol=None):
-    """A ``heyoka.taylor_adaptive`` for the Encke form of ``problem`` (nondimensional).
-
-    Parameters
-    ----------
-    problem : coulomb_tether.dynamics.problem.Problem
-    tol : float, optional
-        heyoka's tolerance (default: machine epsilon).
+    The positions are one order ahead of the velocities (x_{k+1} = v_k / (k+1)), so
+    L is known to order k+1 when the accelerations of order k are formed, and the
+    range rate is L' = sum (j+1) L_{j+1} tau^j: no division by L for it.
     """
-    import heyoka as hy
+    for a in range(3):
+        A[0, _R + a] = X[0, a] - X[0, 6 + a]
+    rx, ry, rz = A[0, _R], A[0, _R + 1], A[0, _R + 2]
+    P0 = rx * rx + ry * ry + rz * rz
+    L0 = math.sqrt(P0)
+    A[0, _P] = P0
+    A[0, _L] = L0
+    A[0, _M] = 1.0 / (L0 * L0 * L0)
+    _gravity_start(X, A, 0, 0, Rn)
+    _gravity_start(X, A, 6, 1, Rn)
+    wa0 = 1.0 + A[0, _QA]
+    wb0 = 1.0 + A[0, _QA + 1]
+    lr2 = lref * lref
+    rn2 = Rn * Rn
+    for k in range(p):
+        m = k + 1
+        ik = 1.0 / m
+        for a in range(3):
+            X[m, a] = X[k, 3 + a] * ik
+            X[m, 6 + a] = X[k, 9 + a] * ik
+            A[m, _R + a] = X[m, a] - X[m, 6 + a]
+        # squares, by symmetry: L^2 to order m, |rho|^2 of both craft to order k
+        px = 0.0
+        py = 0.0
+        pz = 0.0
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        bx = 0.0
+        by = 0.0
+        bz = 0.0
+        for i in range((k + 1) // 2):
+            j = m - i
+            px += A[i, 0] * A[j, 0]
+            py += A[i, 1] * A[j, 1]
+            pz += A[i, 2] * A[j, 2]
+            j = k - i
+            ax += X[i, 0] * X[j, 0]
+            ay += X[i, 1] * X[j, 1]
+            az += X[i, 2] * X[j, 2]
+            bx += X[i, 6] * X[j, 6]
+            by += X[i, 7] * X[j, 7]
+            bz += X[i, 8] * X[j, 8]
+        h = k // 2
+        if k % 2 == 0:
+            # m odd: one more pair of L^2; k even: the middle square of |rho|^2
+            j = m - h
+            Pm = 2.0 * ((px + A[h, 0] * A[j, 0]) + (py + A[h, 1] * A[j, 1])
+                        + (pz + A[h, 2] * A[j, 2]))
+            sa = 2.0 * (ax + ay + az) + (X[h, 0] * X[h, 0] + X[h, 1] * X[h, 1]
+                                         + X[h, 2] * X[h, 2])
+            sb = 2.0 * (bx + by + bz) + (X[h, 6] * X[h, 6] + X[h, 7] * X[h, 7]
+                                         + X[h, 8] * X[h, 8])
+        else:
+            # m even: the middle square of L^2
+            j = m // 2
+            Pm = 2.0 * (px + py + pz) + (A[j, 0] * A[j, 0] + A[j, 1] * A[j, 1]
+                                         + A[j, 2] * A[j, 2])
+            sa = 2.0 * (ax + ay + az)
+            sb = 2.0 * (bx + by + bz)
+        A[m, _P] = Pm
+        # L = sqrt(L^2): 2 L0 L_m = P_m - sum_{i=1}^{m-1} L_i L_{m-i}
+        sl = 0.0
+        for i in range(1, (m + 1) // 2):
+            sl += A[i, _L] * A[m - i, _L]
+        sl *= 2.0
+        if m % 2 == 0:
+            sl += A[m // 2, _L] * A[m // 2, _L]
+        A[m, _L] = (Pm - sl) / (2.0 * L0)
+        A[m, _DL] = m * A[m, _L]
+        if k >= 1:
+            A[k, _QA] = (2.0 * Rn * X[k, 0] + sa) / rn2
+            A[k, _QA + 1] = (2.0 * Rn * X[k, 6] + sb) / rn2
+            A[k, _DQA] = k * A[k, _QA]
+            A[k, _DQA + 1] = k * A[k, _QA + 1]
+            # powers u = w^a (w = 1 + q, a = -3/2; L^-3 = L^a, a = -3) from
+            # w u' = a w' u: k w_0 u_k = sum_{j<k} (a (k-j) w_{k-j} u_j - j u_j w_{k-j})
+            ua1 = 0.0
+            ua2 = 0.0
+            ub1 = 0.0
+            ub2 = 0.0
+            m1 = 0.0
+            m2 = 0.0
+            for j in range(k):
+                d = k - j
+                ua1 += A[d, _DQA] * A[j, _UA]
+                ua2 += A[j, _DUA] * A[d, _QA]
+                ub1 += A[d, _DQA + 1] * A[j, _UA + 1]
+                ub2 += A[j, _DUA + 1] * A[d, _QA + 1]
+                m1 += A[d, _DL] * A[j, _M]
+                m2 += A[j, _DM] * A[d, _L]
+            ua = (-1.5 * ua1 - ua2) / (k * wa0)
+            ub = (-1.5 * ub1 - ub2) / (k * wb0)
+            mk = (-3.0 * m1 - m2) / (k * L0)
+            A[k, _UA] = ua
+            A[k, _UA + 1] = ub
+            A[k, _DUA] = k * ua
+            A[k, _DUA + 1] = k * ub
+            A[k, _CA] = -ua
+            A[k, _CA + 1] = -ub
+            A[k, _M] = mk
+            A[k, _DM] = k * mk
+            # Q = q_ref - L_ref^2 (C1 (L - L_ref) + C2 L'), Eq. 4.18
+            A[k, _Q] = -lr2 * (g1 * A[k, _L] + g2 * (m * A[m, _L]))
+        else:
+            A[0, _Q] = qref - lr2 * (g1 * (L0 - lref) + g2 * A[1, _L])
+        # s = Q L^-3, the Coulomb term s r and the gravity (1 - s^-3) rho of both craft
+        sq = 0.0
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        gax = 0.0
+        gay = 0.0
+        gaz = 0.0
+        gbx = 0.0
+        gby = 0.0
+        gbz = 0.0
+        for i in range(k):
+            j = k - i
+            sq += A[i, _Q] * A[j, _M]
+            si = A[i, _S]
+            fx += si * A[j, 0]
+            fy += si * A[j, 1]
+            fz += si * A[j, 2]
+            ca = A[i, _CA]
+            gax += ca * X[j, 0]
+            gay += ca * X[j, 1]
+            gaz += ca * X[j, 2]
+            cb = A[i, _CA + 1]
+            gbx += cb * X[j, 6]
+            gby += cb * X[j, 7]
+            gbz += cb * X[j, 8]
+        sk = sq + A[k, _Q] * A[0, _M]
+        A[k, _S] = sk
+        fx += sk * A[0, 0]
+        fy += sk * A[0, 1]
+        fz += sk * A[0, 2]
+        ca = A[k, _CA]
+        cb = A[k, _CA + 1]
+        gax += ca * X[0, 0]
+        gay += ca * X[0, 1]
+        gaz += ca * X[0, 2]
+        gbx += cb * X[0, 6]
+        gby += cb * X[0, 7]
+        gbz += cb * X[0, 8]
+        # rho'' = 2 e_z x rho' (in plane) + rho (in plane) + g + w s r; the in-plane
+        # -rho of the gravity difference cancels the centrifugal +rho exactly
+        X[m, 3] = (2.0 * X[k, 4] + Rn * ca + gax + w1 * fx) * ik
+        X[m, 4] = (-2.0 * X[k, 3] + gay + w1 * fy) * ik
+        X[m, 5] = (gaz - X[k, 2] + w1 * fz) * ik
+        X[m, 9] = (2.0 * X[k, 10] + Rn * cb + gbx - w2 * fx) * ik
+        X[m, 10] = (-2.0 * X[k, 9] + gby - w2 * fy) * ik
+        X[m, 11] = (gbz - X[k, 8] - w2 * fz) * ik
 
-    kwargs = {} if tol is None else {"tol": tol}
-    return hy.taylor_adaptive(system(problem), list(problem.y0), compact_mode=False,
-                              **kwargs)
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def jet_linear(X, p, a):
+    """Taylor coefficients 1..p of ``y' = A y`` into ``X`` (row 0 the state);
+    ``a = [n, A.ravel()]`` as :func:`~.equations.linear_params` builds it."""
+    n = X.shape[1]
+    for k in range(p):
+        ik = 1.0 / (k + 1)
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += a[1 + i * n + j] * X[k, j]
+            X[k + 1, i] = acc * ik
 
 
-def propagate(problem, ta=None):
-    """States (samples, 12) of ``problem`` at ``problem.tau`` with heyoka.
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _jet(model, X, A, p, prm):
+    """Coefficients 1..p of ``model`` about the state in row 0 of ``X``."""
+    if model == RELATIVE:
+        jet_relative(X, A, p, prm[RN], prm[W1], prm[W2], prm[Q_REF], prm[C1], prm[C2],
+                     prm[L_REF])
+    else:
+        jet_linear(X, p, prm)
 
-    Parameters
-    ----------
-    problem : coulomb_tether.dynamics.problem.Problem
-    ta : heyoka.taylor_adaptive, optional
-        A reusable integrator from :func:`integrator` (rebuilt when omitted).
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def propagate_fixed(model, y0, prm, p, h, steps):
+    """The state after ``steps`` steps of fixed size ``h`` with the series of order
+    ``p``: the method without its step rule, for measuring its order of convergence
+    (the same coefficients and polynomial evaluation as :func:`integrate_run`)."""
+    n = y0.size
+    X = np.zeros((p + 1, n))
+    A = np.zeros((p + 1, NAUX))
+    y = np.empty(n)
+    for i in range(n):
+        X[0, i] = y0[i]
+    for _ in range(steps):
+        _jet(model, X, A, p, prm)
+        _horner(X, p, n, h, y)
+        for i in range(n):
+            X[0, i] = y[i]
+    return y
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _horner(X, p, n, tau, y):
+    """``y = sum_k X[k] tau^k`` (Horner), component by component."""
+    for i in range(n):
+        y[i] = X[p, i]
+    for k in range(p - 1, -1, -1):
+        for i in range(n):
+            y[i] = y[i] * tau + X[k, i]
+
+
+#: samples evaluated together, at most (the block's buffers)
+_BLOCK = 64
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def _sample_block(X, p, n, T, B, acc, out, row):
+    """Rows ``row..row+B-1`` of ``out``: the series at the offsets ``T[:B]`` from the
+    step's start, by Horner (the operations of :func:`_horner` for each sample).
+
+    Order by order, component by component, samples innermost: the sample loop, padded
+    to a multiple of 4 (``T`` is zero beyond ``B``), compiles to vector instructions,
+    and the 12 components give it independent chains (1.8x a sample loop per
+    component with its own Horner pass, measured).
     """
-    ta = integrator(problem) if ta is None else ta
-    ta.time = float(problem.tau[0])
-    ta.state[:] = problem.y0
-    outcome, *_, grid = ta.propagate_grid(np.asarray(problem.tau, dtype=float))
-    return np.asarray(grid), outcome
+    W = (B + 3) // 4 * 4
+    for i in range(n):
+        c = X[p, i]
+        o = i * _BLOCK
+        for j in range(W):
+            acc[o + j] = c
+    for k in range(p - 1, -1, -1):
+        for i in range(n):
+            c = X[k, i]
+            o = i * _BLOCK
+            for j in range(W):
+                acc[o + j] = acc[o + j] * T[j] + c
+    for j in range(B):
+        for i in range(n):
+            out[row + j, i] = acc[i * _BLOCK + j]
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _separation(y):
+    return math.sqrt((y[0] - y[6]) ** 2 + (y[1] - y[7]) ** 2 + (y[2] - y[8]) ** 2)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
+    """Integrate one run of ``model`` by Taylor series, sampling at ``t_eval``.
+
+    Arguments as one run of :func:`coulomb_tether.dynamics.engine.integrate_batch`:
+    ``y0`` (n,), ``prm`` the parameter vector, ``contact`` the collision distance
+    (0: none), ``out`` (len(t_eval), n); rows after a stop are left untouched.
+
+    Returns
+    -------
+    (status, t_stop, steps)
+    """
+    n = y0.size
+    n_samples = t_eval.size
+    t = t_eval[0]
+    t_end = t_eval[-1]
+    for i in range(n):
+        out[0, i] = y0[i]
+    if t_end <= t:
+        for k in range(1, n_samples):
+            for i in range(n):
+                out[k, i] = y0[i]
+        return 0, t, 0
+    p = order(rtol)
+    X = np.zeros((p + 1, n))
+    A = np.zeros((p + 1, NAUX))
+    y = np.empty(n)
+    ym = np.empty(n)
+    T = np.zeros(_BLOCK + 3)
+    acc = np.empty(n * _BLOCK)
+    for i in range(n):
+        X[0, i] = y0[i]
+    collisions = contact > 0.0 and n >= 9
+    shrink = math.exp(-2.0 - _SAFETY_EXP / (p - 1))
+    floor = atol / rtol
+    e1 = 1.0 / (p - 1)
+    e2 = 1.0 / p
+    kn = 1
+    steps = 0
+    while t < t_end:
+        if steps >= max_steps:
+            return 4, t, steps
+        _jet(model, X, A, p, prm)
+        n0 = 0.0
+        n1 = 0.0
+        n2 = 0.0
+        for i in range(n):
+            n0 = max(n0, abs(X[0, i]))
+            n1 = max(n1, abs(X[p - 1, i]))
+            n2 = max(n2, abs(X[p, i]))
+        scale = max(n0, floor)
+        # (a zero coefficient gives an infinite radius: the series is the solution)
+        h = min((scale / n1) ** e1, (scale / n2) ** e2) * shrink
+        if not (h > 0.0):                    # NaN: non-finite coefficients
+            return 2, t, steps
+        if h < 10.0 * np.abs(np.nextafter(t, np.inf) - t):
+            return 3, t, steps
+        last = h >= t_end - t
+        if last:
+            h = t_end - t
+        _horner(X, p, n, h, y)
+        finite = True
+        for i in range(n):
+            if not np.isfinite(y[i]):
+                finite = False
+        if not finite:
+            return 2, t, steps
+        steps += 1
+        t_new = t_end if last else t + h
+        t_lim = t_new
+        hit = collisions and _separation(y) < contact
+        if hit:
+            # bisect the series for the first crossing of the contact distance
+            lo, hi = 0.0, h
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                _horner(X, p, n, mid, ym)
+                if _separation(ym) < contact:
+                    hi = mid
+                else:
+                    lo = mid
+            t_lim = t + hi
+        while kn < n_samples and t_eval[kn] <= t_lim:
+            if t_eval[kn] == t_new:
+                for i in range(n):
+                    out[kn, i] = y[i]
+                kn += 1
+                continue
+            B = 0
+            while (B < _BLOCK and kn + B < n_samples and t_eval[kn + B] <= t_lim
+                   and t_eval[kn + B] != t_new):
+                T[B] = t_eval[kn + B] - t
+                B += 1
+            for j in range(B, B + 3):
+                T[j] = 0.0
+            _sample_block(X, p, n, T, B, acc, out, kn)
+            kn += B
+        if hit:
+            return 1, t_lim, steps
+        for i in range(n):
+            X[0, i] = y[i]
+        t = t_new
+    return 0, t, steps

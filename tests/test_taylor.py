@@ -1,0 +1,184 @@
+"""The Taylor-series engine (:mod:`coulomb_tether.dynamics.taylor`).
+
+Its order of convergence on the linear model against the matrix exponential and on the
+charge-only equations against the extended-precision reference (an independent
+integrator, 80-bit GBS extrapolation on its own right-hand side); its first coefficient
+against the right-hand side; its accuracy on W1 and W2 of ``benchmarks/README.md`` at
+the default tolerance and at heyoka's; the rule that picks it; its status codes.
+(Ensemble == single run, bit for bit, for both engines: ``tests/test_lanes.py``.)
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from coulomb_tether import load_scenario
+from coulomb_tether.dynamics import engine, taylor
+from coulomb_tether.dynamics.equations import MODELS, linear_params, rhs_relative
+from coulomb_tether.dynamics.problem import build, initial_offsets
+from coulomb_tether.dynamics.reference import propagate_reference
+from coulomb_tether.simulation import observe_nonlinear
+
+
+@pytest.fixture(scope="module")
+def w1():
+    return build(load_scenario("radial-regulation"))
+
+
+def _measured_order(errors, ratio=2.0):
+    e = np.asarray(errors)
+    return np.log(e[:-1] / e[1:]) / np.log(ratio)
+
+
+@pytest.mark.parametrize("p", [4, 6, 8])
+def test_order_of_convergence_on_the_linear_model_against_expm(w1, p):
+    """Global error of order p at fixed steps: halving h divides it by 2^p."""
+    rng = np.random.default_rng(p)
+    A = rng.normal(size=(6, 6))
+    A = A - A.T - 0.2 * np.eye(6)              # oscillatory, lightly damped
+    x0 = rng.normal(size=6)
+    T = 4.0
+    exact = expm(A * T) @ x0
+    errors = []
+    for steps in (64, 128, 256):
+        y = taylor.propagate_fixed(MODELS["linear"], x0, linear_params(A), p, T / steps,
+                                   steps)
+        errors.append(np.abs(y - exact).max())
+    assert _measured_order(errors) == pytest.approx([p, p], abs=0.25), errors
+
+
+@pytest.mark.parametrize("p", [5, 7])
+def test_order_of_convergence_on_the_charge_only_equations(w1, p):
+    """The same on the nonlinear equations: every coefficient up to order p is right."""
+    T = 3.0
+    problem = replace(w1, tau=np.linspace(0.0, T, 61))        # macro steps of 0.05
+    ref = propagate_reference(problem)[0][-1].astype(float)
+    errors = []
+    for steps in (12, 24, 48):
+        y = taylor.propagate_fixed(MODELS["relative"], w1.y0, w1.p, p, T / steps, steps)
+        errors.append(np.abs(y - ref).max())
+    assert min(errors) > 1e-13                  # above the rounding floor
+    assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
+
+
+def test_first_coefficient_is_the_right_hand_side(w1):
+    rng = np.random.default_rng(1)
+    scn = load_scenario("radial-regulation")
+    for _ in range(20):
+        values = dict(scn.to_dict()["initial"], dL=rng.uniform(-5, 5),
+                      psi=rng.uniform(-0.5, 0.5), theta=rng.uniform(-0.5, 0.5))
+        y0 = initial_offsets(w1.config, values, w1.l0, w1.omega, *w1.masses)
+        y0 = y0 + rng.normal(scale=0.1, size=12)
+        f = np.empty(12)
+        rhs_relative(0.0, y0, w1.p, f)
+        X = np.zeros((3, 12))
+        X[0] = y0
+        taylor.jet_relative(X, np.zeros((3, taylor.NAUX)), 2, *w1.p[:7])
+        np.testing.assert_allclose(X[1], f, rtol=1e-13, atol=1e-15 * np.abs(f).max())
+
+
+def test_order_follows_the_tolerance_as_heyoka_chooses_it():
+    # heyoka's orders, read from its integrators in benchmarks/bench_propagation.py:
+    # 20 at machine epsilon, 16 at 1e-13, 13 at 5e-11
+    assert taylor.order(np.finfo(float).eps) == 20
+    assert taylor.order(1e-13) == 16
+    assert taylor.order(5e-11) == 13
+    assert taylor.order(5e-12) == 15
+
+
+def _errors(problem, y, ref):
+    o = observe_nonlinear(problem, y)
+    dL = np.abs(o["L"] - ref["L"]).max()
+    da = max(np.abs(o["psi"] - ref["psi"]).max(), np.abs(o["theta"] - ref["theta"]).max())
+    return dL, da
+
+
+@pytest.fixture(scope="module")
+def w1_reference(w1):
+    y, _ = propagate_reference(w1)
+    return observe_nonlinear(w1, y.astype(float))
+
+
+@pytest.mark.parametrize("rtol, atol, bound_L, bound_angle", [
+    (5e-12, 5e-14, 1e-13, 2e-14),      # the default: measured 5.7e-14 m, 5.2e-15 rad
+    (1e-13, 1e-15, 5e-14, 5e-15),      # heyoka's accuracy (order 16): 1.8e-14 m
+])
+def test_w1_against_the_extended_precision_reference(w1, w1_reference, rtol, atol,
+                                                     bound_L, bound_angle):
+    """Table 4.1, 3 days, 2,001 samples: the series' error in L and the angles."""
+    out = np.empty((w1.tau.size, 12))
+    status, t_stop, steps = engine.integrate(MODELS["relative"], w1.y0, w1.p, w1.tau, rtol,
+                                             atol, 0.0, 10_000_000, out)
+    assert status == 0 and t_stop == w1.tau[-1]
+    assert steps < 100                         # 86 steps (Verner's pair: 164 and 287)
+    dL, da = _errors(w1, out, w1_reference)
+    assert dL <= bound_L and da <= bound_angle, (dL, da)
+
+
+def test_w2_runs_against_the_extended_precision_reference(w1):
+    """Two randomised runs of W2 in one ensemble call, at heyoka's accuracy."""
+    rng = np.random.default_rng(2026)
+    scn = load_scenario("radial-regulation")
+    Y0 = np.empty((2, 12))
+    for k in range(2):
+        values = dict(scn.to_dict()["initial"], dL=rng.uniform(-1, 1),
+                      psi=rng.uniform(-0.1, 0.1), theta=rng.uniform(-0.1, 0.1))
+        Y0[k] = initial_offsets(w1.config, values, w1.l0, w1.omega, *w1.masses)
+    P = np.broadcast_to(w1.p, (2, w1.p.size)).copy()
+    out = np.empty((2, w1.tau.size, 12))
+    status, t_stop, steps = np.empty(2, np.int64), np.empty(2), np.empty(2, np.int64)
+    engine.integrate_many(MODELS["relative"], Y0, P, w1.tau, 1e-13, 1e-15, np.zeros(2),
+                          10_000_000, out, status, t_stop, steps, 1)
+    assert (status == 0).all()
+    for k in range(2):
+        pk = replace(w1, y0=Y0[k])
+        ref = observe_nonlinear(pk, propagate_reference(pk)[0].astype(float))
+        dL, da = _errors(pk, out[k], ref)
+        assert dL <= 5e-14 and da <= 5e-15, (k, dL, da)   # measured 1.4e-14 m
+
+
+def test_the_rule_sends_only_smooth_covered_runs_to_the_series():
+    relative, linear = MODELS["relative"], MODELS["linear"]
+    charge_only = build(load_scenario("radial-regulation")).p
+    assert engine.uses_series(relative, charge_only, 5e-12)
+    assert engine.uses_series(relative, charge_only, taylor.RTOL_MAX)
+    assert not engine.uses_series(relative, charge_only, 2 * taylor.RTOL_MAX)
+    assert not engine.uses_series(MODELS["inertial"], charge_only, 5e-12)
+    assert engine.uses_series(linear, linear_params(np.eye(3)), 5e-12)
+    assert not engine.uses_series(MODELS["ltv"], charge_only, 5e-12)
+    for name, overrides in (("radial-regulation", {"plasma.debye_length": 40.0}),
+                            ("along-track-srp", {}), ("orbit-normal-regulation", {})):
+        p = build(load_scenario(name).replace(overrides)).p
+        assert not engine.uses_series(relative, p, 5e-12), name
+
+
+def test_step_size_underflow_and_the_step_budget(w1):
+    out = np.empty((3, 12))
+    tau = 1e20 + np.array([0.0, 1e6, 2e6])     # adjacent doubles are 16,384 apart
+    status, t_stop, steps = engine.integrate(MODELS["relative"], w1.y0, w1.p, tau,
+                                             w1.rtol, w1.atol, 0.0, 100, out)
+    assert (status, t_stop, steps) == (3, tau[0], 0)
+    out = np.empty((w1.tau.size, 12))
+    status, t_stop, steps = engine.integrate(MODELS["relative"], w1.y0, w1.p, w1.tau,
+                                             w1.rtol, w1.atol, 0.0, 7, out)
+    assert status == 4 and steps == 7 and 0 < t_stop < w1.tau[-1]
+
+
+def test_mixed_tolerance_relative_above_atol_over_rtol_absolute_below():
+    """y' = -y: the step rule is scale-free while |y| > atol/rtol (relative error), and
+    takes longer steps for a state below it, where atol bounds the error instead."""
+    a = linear_params(-np.eye(1))
+    tau = np.linspace(0.0, 5.0, 11)             # |y| falls by e^5 = 148
+    rtol, atol = 1e-10, 1e-14                   # atol / rtol = 1e-4
+    runs = {}
+    for y0 in (1.0, 1e2, 1e-10):
+        out = np.empty((tau.size, 1))
+        status, _, steps = engine.integrate(MODELS["linear"], np.array([y0]), a, tau, rtol,
+                                            atol, 0.0, 10_000, out)
+        assert status == 0
+        runs[y0] = (steps, np.abs(out[:, 0] - y0 * np.exp(-tau)).max())
+    assert runs[1.0][0] == runs[1e2][0]         # relative: the same steps at any scale
+    assert runs[1e-10][0] < runs[1.0][0]        # absolute: fewer (measured 3 < 8)
+    assert runs[1.0][1] < rtol and runs[1e2][1] < 100 * rtol and runs[1e-10][1] < atol, runs
