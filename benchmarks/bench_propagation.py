@@ -5,23 +5,29 @@ W2: 1,024 runs with randomised initial conditions (dL0 in [-1, 1] m, angles in
     [-0.1, 0.1] rad), every run's state at the same 2001 samples.
 
 Engines, all measured here, now:
-- ours:     coulomb_tether's compiled engine (Verner's 9(8) pair with its 8th-order
-            interpolant), Encke relative form (the default of ``simulate``), parallel
-            over runs for W2; at the default tolerance and at heyoka's accuracy;
+- ours:     coulomb_tether's engine as ``simulate`` runs it: for these charge-only runs
+            the Taylor series of :mod:`coulomb_tether.dynamics.taylor` (the rule of
+            ``engine.uses_series``), Encke relative form, one run per thread for W2; at
+            the default tolerance and at heyoka's accuracy;
+- pair:     the engine's Runge-Kutta stepper (Verner's 9(8) pair with its 8th-order
+            interpolant), which the rule keeps for every other run, on W1;
 - baseline: ``scipy.integrate.solve_ivp(DOP853, rtol=atol=1e-12)`` with a NumPy
             right-hand side in the inertial (Cowell) form of Eq. 4.48, SI units: the
             floor every user can write;
 - heyoka:   the Taylor integrator on the same relative form, scaled, when the
-            optional ``bench`` extra is installed (``pip install -e .[bench]``): at its
-            default tolerance (machine epsilon), and looser, where its error matches
-            our default's.
+            optional ``bench`` extra is installed (``pip install -e .[bench]``), at
+            a ladder of tolerances (its default is machine epsilon).
 Errors are against the extended-precision reference of
 ``coulomb_tether.dynamics.reference`` (80-bit GBS extrapolation, independent RHS).
-Work per run: right-hand-side evaluations for ours (16 per accepted step, 4 more for
-the interpolant in every step that holds a sample, 2 for the initial step; rejected
-steps are not reported by the engine and not counted), steps x Taylor order for
-heyoka. The RHS floor of W1 is those evaluations times the measured cost of one
-evaluation: what an integrator with no overhead of its own would take.
+"At matched accuracy" compares each of our rows with the fastest heyoka row whose L
+error is no larger than ours.
+
+Work per run: steps x order (Taylor terms) for the series and heyoka; right-hand-side
+evaluations for the pair (16 per accepted step, 4 more for the interpolant in every
+step that holds a sample, 2 for the initial step; rejected steps are not reported by
+the engine and not counted). The floor of a W1 row is its work times the measured
+cost of one unit (a series of that order, or one evaluation): what the method would
+take with no step control and no samples.
 
     python benchmarks/bench_propagation.py           # full size (by hand)
     python benchmarks/bench_propagation.py --small   # what CI runs
@@ -35,7 +41,7 @@ import numpy as np
 
 import coulomb_tether as ct
 from coulomb_tether import constants
-from coulomb_tether.dynamics import engine, taylor
+from coulomb_tether.dynamics import engine, heyoka_peer, taylor
 from coulomb_tether.dynamics.equations import MODELS, to_inertial, to_relative
 from coulomb_tether.dynamics.observe import block_size
 from coulomb_tether.dynamics.problem import build, initial_offsets
@@ -52,12 +58,33 @@ def _best(fn, repeat):
     return best, result
 
 
+def _interleaved(fns, rounds):
+    """Best time of each of ``fns`` (name -> callable) over ``rounds`` rounds, each
+    round calling every one in turn: on a host whose speed drifts, the engines are
+    compared in the same moments. Returns (times, results), dicts by name."""
+    times = {name: np.inf for name in fns}
+    results = {}
+    for _ in range(rounds):
+        for name, fn in fns.items():
+            t, results[name] = _best(fn, 1)
+            times[name] = min(times[name], t)
+    return times, results
+
+
 # --------------------------------------------------------------------- engines
 
 def ours(problem):
     out = np.empty((problem.tau.size, 12))
     engine.integrate(MODELS["relative"], problem.y0, problem.p, problem.tau, problem.rtol,
                      problem.atol, 0.0, 10_000_000, out)
+    return out
+
+
+def pair(problem):
+    """The Runge-Kutta stepper on the same run (what the rule does for other runs)."""
+    out = np.empty((problem.tau.size, 12))
+    engine._integrate_lean(MODELS["relative"], problem.y0, problem.p, problem.tau,
+                           problem.rtol, problem.atol, 0.0, 10_000_000, out)
     return out
 
 
@@ -93,15 +120,15 @@ def scipy_baseline(problem):
 
 
 def heyoka_available():
-    return taylor.available()
+    return heyoka_peer.available()
 
 
 def heyoka_integrator(problem):
-    return taylor.integrator(problem)
+    return heyoka_peer.integrator(problem)
 
 
 def heyoka_run(ta, problem):
-    return taylor.propagate(problem, ta)[0]
+    return heyoka_peer.propagate(problem, ta)[0]
 
 
 def heyoka_batch(problem, Y0, threads, tol=None):
@@ -115,7 +142,7 @@ def heyoka_batch(problem, Y0, threads, tol=None):
     import heyoka as hy
 
     B = hy.recommended_simd_size()
-    sys_ = taylor.system(problem)
+    sys_ = heyoka_peer.system(problem)
     kwargs = {} if tol is None else {"tol": tol}
     tas = [hy.taylor_adaptive_batch(sys_, np.zeros((12, B)), compact_mode=False, **kwargs)
            for _ in range(threads)]
@@ -150,17 +177,16 @@ def _errors(problem, y, ref):
             max(np.abs(o["psi"] - ref["psi"]).max(), np.abs(o["theta"] - ref["theta"]).max()))
 
 
-#: ours at heyoka's accuracy (W1: 1.8e-14 m in L, heyoka's default gives 1.4e-14 m)
-MATCHED_RTOL, MATCHED_ATOL = 3e-14, 3e-16
-#: heyoka's tolerance where its W1 error matches our default's (7.8e-12 m against our
-#: 4.5e-12 m; at 2e-11 its order steps up and it gives 9.2e-13 m)
-HEYOKA_LOOSE_TOL = 5e-11
-#: the tighter heyoka tolerance that still gives its default's accuracy (1.8e-14 m)
-HEYOKA_TIGHT_TOL = 1e-13
+#: ours at heyoka's accuracy: order 16, as heyoka at 1e-13 (W1: 1.8e-14 m in L, the floor
+#: of both; heyoka's default gives 1.4e-14 m)
+MATCHED_RTOL, MATCHED_ATOL = 1e-13, 1e-15
+#: heyoka's tolerances, tightest first (None: its default, machine epsilon); its
+#: order is ceil(1 - ln(tol) / 2): 20, 16, 15, 14, 13
+HEYOKA_TOLS = (None, 1e-13, 1e-12, 1e-11, 5e-11)
 
 
-def _work(problem, steps):
-    """Right-hand-side evaluations of a run of ``steps`` accepted steps (see above)."""
+def _pair_work(problem, steps):
+    """Right-hand-side evaluations of a pair run of ``steps`` accepted steps."""
     return 16 * steps + 4 * min(steps, problem.tau.size - 1) + 2
 
 
@@ -193,10 +219,45 @@ def rhs_cost():
     return cost[1], cost[LANES]
 
 
+def jet_cost(order):
+    """Seconds per Taylor series of the charge-only equations to ``order`` (one
+    :func:`coulomb_tether.dynamics.taylor.jet_relative`)."""
+    from numba import njit
+
+    @njit(error_model="numpy")
+    def loop(X, A, p, prm, reps):
+        for _ in range(reps):
+            X[0, 0] += 1e-30
+            taylor.jet_relative(X, A, p, prm[0], prm[1], prm[2], prm[3], prm[4], prm[5],
+                                prm[6])
+        return X[p, 0]
+
+    problem = build(ct.load_scenario("radial-regulation"))
+    X = np.zeros((order + 1, 12))
+    X[0] = problem.y0
+    A = np.zeros((order + 1, taylor.NAUX))
+    loop(X, A, order, problem.p, 10)
+    reps = 20_000
+    return _best(lambda: loop(X, A, order, problem.p, reps), 5)[0] / reps
+
+
 def _heyoka_steps(problem, ta):
     ta.time = float(problem.tau[0])
     ta.state[:] = problem.y0
     return ta.propagate_grid(np.asarray(problem.tau, dtype=float))[3]
+
+
+def _matched(rows_ours, rows_peer):
+    """(ours, peer, ratio) per row of ours: the fastest peer row at least as accurate."""
+    out = []
+    for name, t, eL in rows_ours:
+        ok = [(tp, np_) for np_, tp, ep in rows_peer if ep <= eL]
+        if not ok:                      # none as accurate: the most accurate peer row
+            np_, tp, _ = min(rows_peer, key=lambda r: r[2])
+            ok = [(tp, np_ + " (less accurate than ours)")]
+        tp, np_ = min(ok)
+        out.append((name, np_, tp / t))
+    return out
 
 
 def w1(small):
@@ -213,30 +274,50 @@ def w1(small):
     t_ref = time.perf_counter() - t0
     ref = observe_nonlinear(problem, y_ref.astype(float))
     t_rhs, _ = rhs_cost()
-    rows, floors = [], []
-    repeat = 5 if small else 20
-    for name, prob in (("ours (numba Verner 9(8), Encke)", problem),
+    rows, floors = [], {}
+    fns = {"ours (Taylor series, Encke)": lambda: ours(problem),
+           f"ours at rtol {MATCHED_RTOL:g}": lambda: ours(tight),
+           "pair (Verner 9(8), Encke)": lambda: pair(problem),
+           f"pair at rtol {MATCHED_RTOL:g}": lambda: pair(tight)}
+    if heyoka_available():
+        for tol in HEYOKA_TOLS:
+            ta = heyoka_peer.integrator(problem, tol)
+            name = "heyoka (Taylor, Encke)" if tol is None else f"heyoka at tol {tol:g}"
+            fns[name] = lambda ta=ta: heyoka_run(ta, problem)
+    for fn in fns.values():
+        fn()                                               # compile, load, warm
+    times, results = _interleaved(fns, 5 if small else 20)
+    for name, prob in (("ours (Taylor series, Encke)", problem),
                        (f"ours at rtol {MATCHED_RTOL:g}", tight)):
-        t, y = _best(lambda: ours(prob), repeat)
+        t, y = times[name], results[name]
         out = np.empty((prob.tau.size, 12))
         steps = engine.integrate(MODELS["relative"], prob.y0, prob.p, prob.tau, prob.rtol,
                                  prob.atol, 0.0, 10_000_000, out)[2]
-        evals = _work(prob, steps)
-        floors.append(evals * t_rhs)
+        p = taylor.order(prob.rtol)
+        floors[name] = steps * jet_cost(p)
         rows.append((name, t, *_errors(problem, y, ref),
-                     f"{evals} RHS ({steps} steps), floor {floors[-1] * 1e3:.3f} ms"))
+                     f"{steps} steps x order {p}, floor {floors[name] * 1e3:.3f} ms"))
+    for name, prob in (("pair (Verner 9(8), Encke)", problem),
+                       (f"pair at rtol {MATCHED_RTOL:g}", tight)):
+        t, y = times[name], results[name]
+        out = np.empty((prob.tau.size, 12))
+        steps = engine._integrate_lean(MODELS["relative"], prob.y0, prob.p, prob.tau,
+                                       prob.rtol, prob.atol, 0.0, 10_000_000, out)[2]
+        evals = _pair_work(prob, steps)
+        floors[name] = evals * t_rhs
+        rows.append((name, t, *_errors(problem, y, ref),
+                     f"{evals} RHS ({steps} steps), floor {floors[name] * 1e3:.3f} ms"))
     t_sp, y = _best(lambda: scipy_baseline(problem), 1 if small else 3)
     rows.append(("baseline (solve_ivp DOP853 1e-12, NumPy, Cowell)", t_sp,
                  *_errors(problem, y, ref), ""))
+    peers = []
     if heyoka_available():
-        for name, tol in (("heyoka (Taylor, Encke)", None),
-                          (f"heyoka at tol {HEYOKA_TIGHT_TOL:g}", HEYOKA_TIGHT_TOL),
-                          (f"heyoka at tol {HEYOKA_LOOSE_TOL:g}", HEYOKA_LOOSE_TOL)):
-            ta = taylor.integrator(problem, tol)
-            heyoka_run(ta, problem)
-            t_hy, y = _best(lambda: heyoka_run(ta, problem), repeat)
-            rows.append((name, t_hy, *_errors(problem, y, ref),
+        for tol in HEYOKA_TOLS:
+            name = "heyoka (Taylor, Encke)" if tol is None else f"heyoka at tol {tol:g}"
+            ta = heyoka_peer.integrator(problem, tol)
+            rows.append((name, times[name], *_errors(problem, results[name], ref),
                          f"{_heyoka_steps(problem, ta)} steps x order {ta.order}"))
+            peers.append((name, times[name], rows[-1][2]))
     print(f"W1: Table 4.1, {scn.simulation.duration / 86400:g} days, {problem.tau.size} "
           f"samples (reference: 80-bit GBS, {t_ref:.1f} s, step error {ref_err:.1e}); "
           f"one RHS evaluation {t_rhs * 1e9:.0f} ns")
@@ -245,18 +326,14 @@ def w1(small):
     for name, t, eL, ea, work in rows:
         print(f"  {name:<50} {t * 1e3:8.3f} ms {t_sp / t:11.1f}x {eL:12.2e} {ea:14.2e}  "
               f"{work}")
-    t_ours, t_tight = rows[0][1], rows[1][1]
-    print(f"  ours / RHS floor: default {t_ours / floors[0]:.2f}x, rtol {MATCHED_RTOL:g} "
-          f"{t_tight / floors[1]:.2f}x")
-    if heyoka_available():
-        hy = {name: (t, eL) for name, t, eL, _, _ in rows[3:]}
-        t_loose = hy[f"heyoka at tol {HEYOKA_LOOSE_TOL:g}"][0]
-        t_acc = min(hy["heyoka (Taylor, Encke)"][0],
-                    hy[f"heyoka at tol {HEYOKA_TIGHT_TOL:g}"][0])
-        print(f"  at matched accuracy: ours default vs heyoka at tol {HEYOKA_LOOSE_TOL:g} "
-              f"{t_loose / t_ours:.2f}x; ours at rtol {MATCHED_RTOL:g} vs the faster heyoka "
-              f"at its accuracy {t_acc / t_tight:.2f}x (goal 2x)")
-    ok = t_sp / t_ours >= 100 and rows[0][2] <= 1e-10 and rows[0][3] <= 1e-11
+    times = {name: t for name, t, *_ in rows}
+    print("  time / floor: " + ", ".join(f"{name} {times[name] / f:.2f}x"
+                                         for name, f in floors.items()))
+    if peers:
+        for name, peer, ratio in _matched([(n, t, e) for n, t, e, *_ in rows[:2]], peers):
+            print(f"  at matched accuracy: {name} vs {peer}: {ratio:.2f}x (goal 2x)")
+    ok = t_sp / times["ours (Taylor series, Encke)"] >= 100 and rows[0][2] <= 1e-10 \
+        and rows[0][3] <= 1e-11
     print(f"  bar (>= 100x, L <= 1e-10 m, angles <= 1e-11 rad): {'met' if ok else 'NOT met'}")
     return rows
 
@@ -295,18 +372,30 @@ def _many(problem, Y0, threads, out, steps=None):
 
 
 def w2(small):
+    from dataclasses import replace
+
     import numba
 
     scn = ct.load_scenario("radial-regulation")
     n = 64 if small else 1024
     problem = build(scn)
+    tight = replace(problem, rtol=MATCHED_RTOL, atol=MATCHED_ATOL)
     Y0 = _ensemble_inputs(problem, scn, n)
     cores = numba.config.NUMBA_NUM_THREADS
     # the output arrays belong to the caller: allocated (and touched) outside the timing
     par = np.ones((n, problem.tau.size, 12))
     ser = np.ones_like(par)
-    _many(problem, Y0[:2], cores, par[:2])
-    t_par = _best(lambda: _many(problem, Y0, cores, par), 3 if small else 7)[0]
+    par_tight = np.ones_like(par)
+    fns = {"ours": lambda: _many(problem, Y0, cores, par),
+           f"ours at rtol {MATCHED_RTOL:g}": lambda: _many(tight, Y0, cores, par_tight)}
+    if heyoka_available():
+        for tol in HEYOKA_TOLS:
+            name = "heyoka batch" + ("" if tol is None else f" at tol {tol:g}")
+            fns[name] = heyoka_batch(problem, Y0, cores, tol)
+    for fn in fns.values():
+        fn()
+    times, results = _interleaved(fns, 3 if small else 7)
+    t_par, t_tight = times["ours"], times[f"ours at rtol {MATCHED_RTOL:g}"]
     t_ser = _best(lambda: _many(problem, Y0, 1, ser), 1)[0]
     identical = np.array_equal(par, ser)
     # the public API, observation into the dataset included
@@ -319,36 +408,32 @@ def w2(small):
     print(f"W2: {n} runs x {problem.tau.size} samples, {cores} threads")
     print(f"  ours parallel : {n / t_par:9.0f} runs/s ({t_par:.3f} s); serial "
           f"{n / t_ser:.0f} runs/s; parallel == serial bit for bit: {identical}")
+    print(f"  ours parallel : {n / t_tight:9.0f} runs/s at rtol {MATCHED_RTOL:g} "
+          "(heyoka's accuracy)")
     print(f"  ours, API     : {n / t_api:9.0f} runs/s (simulate_ensemble, observed "
           "variables into an xarray Dataset)")
     print(f"  baseline      : {1 / t_sp:9.1f} runs/s (serial, from {k} runs); ratio "
           f"{t_sp * n / t_par:.0f}x")
-    steps = np.empty(n, np.int64)
-    _many(problem, Y0, cores, np.empty_like(par), steps)
-    t_rhs = rhs_cost()[1]
-    evals = np.mean([_work(problem, k) for k in steps])
-    print(f"  work          : {evals:.0f} RHS evaluations a run ({steps.mean():.0f} steps); "
-          f"RHS floor {1 / (evals * t_rhs):.0f} runs/s a thread "
-          f"({t_rhs * 1e9:.1f} ns an evaluation in lanes); ours "
-          f"{n / t_ser:.0f} runs/s serial")
-    y_tight, t_tight = _accuracy_matched(problem, Y0, cores)
+    for prob, label in ((problem, "default"), (tight, f"rtol {MATCHED_RTOL:g}")):
+        steps = np.empty(n, np.int64)
+        _many(prob, Y0[:min(n, 64)], cores, np.empty_like(par[:min(n, 64)]),
+              steps[:min(n, 64)])
+        p = taylor.order(prob.rtol)
+        t_jet = jet_cost(p)
+        mean = steps[:min(n, 64)].mean()
+        print(f"  work, {label:<11}: {mean:.0f} steps x order {p} a run; series floor "
+              f"{1 / (mean * t_jet):.0f} runs/s a thread ({t_jet * 1e6:.2f} us a series)")
+    batches = []
     if heyoka_available():
         ta = heyoka_integrator(problem)
         t_hy = _best(lambda: [heyoka_run(ta, _with_y0(problem, y)) for y in Y0], 1)[0]
         print(f"  heyoka        : {n / t_hy:9.0f} runs/s (one integrator, serial)")
-        run = heyoka_batch(problem, Y0, cores)
-        run()
-        t_hb, y_hb = _best(run, 3 if small else 5)
-        y_hb = y_hb.copy()
-        print(f"  heyoka batch  : {n / t_hb:9.0f} runs/s (batch mode, SIMD width "
-              f"{taylor_simd()}, {cores} threads, its default tolerance)")
-        run = heyoka_batch(problem, Y0, cores, HEYOKA_LOOSE_TOL)
-        run()
-        t_hl, y_hl = _best(run, 3 if small else 5)
-        print(f"  heyoka batch  : {n / t_hl:9.0f} runs/s at tol {HEYOKA_LOOSE_TOL:g}")
-        print(f"  at matched accuracy: ours default {t_hl / t_par:.2f}x heyoka batch at tol "
-              f"{HEYOKA_LOOSE_TOL:g}; ours at rtol {MATCHED_RTOL:g} {t_hb / t_tight:.2f}x "
-              f"heyoka batch at its default (goal 2x)")
+        for tol in HEYOKA_TOLS:
+            name = "heyoka batch" + ("" if tol is None else f" at tol {tol:g}")
+            fn = fns[name]
+            batches.append((name, times[name], fn()))
+            print(f"  {name:<22}: {n / times[name]:9.0f} runs/s (batch mode, SIMD width "
+                  f"{taylor_simd()}, {cores} threads)")
     # accuracy: a few runs against the extended-precision reference
     check = list(range(0, n, n // (2 if small else 4)))
     refs = {}
@@ -356,35 +441,27 @@ def w2(small):
         pc = _with_y0(problem, Y0[c])
         refs[c] = (pc, observe_nonlinear(pc, propagate_reference(pc)[0].astype(float)))
     rows = [("ours", lambda c: par[c]),
-            ("baseline", lambda c: scipy_baseline(refs[c][0]))]
-    rows += [(f"ours at rtol {MATCHED_RTOL:g}", lambda c: y_tight[c])]
-    if heyoka_available():
-        rows += [("heyoka batch", lambda c: y_hb[c]),
-                 (f"heyoka batch {HEYOKA_LOOSE_TOL:g}", lambda c: y_hl[c])]
+            ("baseline", lambda c: scipy_baseline(refs[c][0])),
+            (f"ours at rtol {MATCHED_RTOL:g}", lambda c: par_tight[c])]
+    rows += [(name, lambda c, y=y: y[c]) for name, _, y in batches]
     print(f"  errors against the reference on runs {check}:")
+    worst = {}
     for name, states in rows:
         e = [_errors(refs[c][0], states(c), refs[c][1]) for c in check]
-        print(f"    {name:<22} max|dL err| {max(x[0] for x in e):.2e} m, "
+        worst[name] = max(x[0] for x in e)
+        print(f"    {name:<22} max|dL err| {worst[name]:.2e} m, "
               f"max|angle err| {max(x[1] for x in e):.2e} rad")
+    if batches:
+        peers = [(name, t, worst[name]) for name, t, _ in batches]
+        for name, peer, ratio in _matched(
+                [("ours", t_par, worst["ours"]),
+                 (f"ours at rtol {MATCHED_RTOL:g}", t_tight,
+                  worst[f"ours at rtol {MATCHED_RTOL:g}"])], peers):
+            print(f"  at matched accuracy: {name} vs {peer}: {ratio:.2f}x (goal 2x)")
     verdict = "met" if n / t_par >= 5000 and identical else "NOT met"
     print(f"  bar (>= 5000 runs/s, identical): {verdict}"
           + (" (the bar is for the full size, 1,024 runs)" if small else ""))
     return n / t_par, identical
-
-
-def _accuracy_matched(problem, Y0, cores):
-    """Ours at heyoka's accuracy (MATCHED_RTOL): the states and the best time."""
-    from dataclasses import replace
-
-    tight = replace(problem, rtol=MATCHED_RTOL, atol=MATCHED_ATOL)
-    out = np.empty((Y0.shape[0], problem.tau.size, 12))
-    steps = np.empty(Y0.shape[0], np.int64)
-    _many(tight, Y0[:2], cores, out[:2])
-    t = _best(lambda: _many(tight, Y0, cores, out, steps), 3)[0]
-    evals = np.mean([_work(tight, k) for k in steps])
-    print(f"  ours parallel : {Y0.shape[0] / t:9.0f} runs/s at rtol {MATCHED_RTOL:g} "
-          f"(heyoka's accuracy; {evals:.0f} RHS evaluations a run, {steps.mean():.0f} steps)")
-    return out, t
 
 
 def taylor_simd():

@@ -45,7 +45,7 @@ CHECKS = {
     ],
     "bench_propagation": [
         # W1 against the 80-bit reference: the bar (measured 4.4e-12 m, 1.6e-13 rad)
-        (rf"ours \(numba Verner 9\(8\), Encke\)\s+[0-9.]+ ms\s+[0-9.]+x\s+{NUM}\s+{NUM}",
+        (rf"ours \(Taylor series, Encke\)\s+[0-9.]+ ms\s+[0-9.]+x\s+{NUM}\s+{NUM}",
          (1e-10, 1e-11)),
         # W2 runs against the reference (measured 2.9e-12 m, 1.1e-13 rad)
         (rf"ours\s+max\|dL err\| {NUM} m, max\|angle err\| {NUM} rad", (1e-10, 1e-11)),
