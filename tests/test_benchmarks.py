@@ -44,11 +44,15 @@ CHECKS = {
         (rf"max \|dL numba - dL scipy\| over the reconfigurations {NUM} m", 1e-9),
     ],
     "bench_propagation": [
-        # W1 against the 80-bit reference: the bar (measured 4.4e-12 m, 1.6e-13 rad)
+        # W1 against the 80-bit reference, the Taylor series at the default tolerance
+        # (measured 6.8e-14 m, 1.6e-15 rad at the small size; the bar is 1e-10, 1e-11)
         (rf"ours \(Taylor series, Encke\)\s+[0-9.]+ ms\s+[0-9.]+x\s+{NUM}\s+{NUM}",
+         (2e-13, 2e-14)),
+        # the pair on the same run (measured 4.4e-12 m, 1.6e-13 rad)
+        (rf"pair \(Verner 9\(8\), Encke\)\s+[0-9.]+ ms\s+[0-9.]+x\s+{NUM}\s+{NUM}",
          (1e-10, 1e-11)),
-        # W2 runs against the reference (measured 2.9e-12 m, 1.1e-13 rad)
-        (rf"ours\s+max\|dL err\| {NUM} m, max\|angle err\| {NUM} rad", (1e-10, 1e-11)),
+        # W2 runs against the reference (measured 6.0e-14 m, 6.2e-15 rad)
+        (rf"ours\s+max\|dL err\| {NUM} m, max\|angle err\| {NUM} rad", (2e-13, 2e-14)),
         # the Cowell baseline is bounded by the spacing of doubles (measured 5.2e-8 m)
         (rf"baseline\s+max\|dL err\| {NUM} m, max\|angle err\| {NUM} rad", (1e-7, 1e-8)),
     ],

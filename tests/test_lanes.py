@@ -259,3 +259,17 @@ def test_contact_time_from_the_interpolant_matches_an_independent_integrator(tab
                         atol=1e-15, events=gap)
         worst = max(worst, abs(t_stop[k] - sol.t_events[0][0]) / sol.t_events[0][0])
     assert worst < 1e-12, worst                     # measured 1.4e-14
+
+
+def test_the_series_and_the_pair_agree_on_unequal_masses():
+    """The two engines, each on its own right-hand side (the series' recurrences, the
+    pair's lean lanes), on charge-only runs whose craft weigh 120 and 180 kg: the
+    weights m2/M and m1/M of the Coulomb force differ, so each craft's term is seen."""
+    problem, Y0, P = _nonlinear_case("radial-regulation", {"craft.mass": [120.0, 180.0]})
+    assert P[0, 1] != P[0, 2]                      # W1 != W2
+    contact = np.zeros(RUNS)
+    series = _batch(0, Y0, P, problem.tau, problem.rtol, problem.atol, contact)[0]
+    pair = _batch(0, Y0, P, problem.tau, problem.rtol, problem.atol, contact,
+                  method="pair")[0]
+    # both within their tolerance of the solution (measured 6.7e-14 in units of L0)
+    assert np.abs(series - pair).max() < 1e-11
