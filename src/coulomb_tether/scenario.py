@@ -135,7 +135,8 @@ COMMON_TABLES = {
         "samples": Field("int", default=2001, lo=2, hi=10_000_000, doc="output samples",
                          why="output samples"),
         "rtol": _f(5e-12, 1e-15, 1e-3, "", "integrator relative tolerance",
-                   why="relative tolerance; Verner 9(8) in double precision"),
+                   why="relative tolerance in double precision (it sets the Taylor "
+                       "series' order, or Verner 9(8)'s error control)"),
         "atol": _f(5e-14, 1e-18, 1e-3, "", "integrator absolute tolerance (scaled state)",
                    why="absolute tolerance of the state in units of L0"),
         "dynamics": Field("str", default="relative", check=("relative", "inertial"),

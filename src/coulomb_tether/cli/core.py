@@ -33,7 +33,8 @@ def register(sub):
     p.add_argument("--model", choices=("both", "linear", "nonlinear"), default="both",
                    help="which models to run (default: both)")
     p.add_argument("--engine", choices=("numba", "scipy", "heyoka"), default="numba",
-                   help="nonlinear propagation engine (default: numba, Verner 9(8); scipy: "
+                   help="nonlinear propagation engine (default: numba, a Taylor series for "
+                   "charge-only runs and Verner 9(8) for the rest; scipy: "
                    "solve_ivp on the same right-hand side, an independent integrator, not "
                    "an independent model; heyoka is optional and falls back to numba when "
                    "missing)")
