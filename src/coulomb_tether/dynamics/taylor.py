@@ -111,6 +111,12 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref):
     The positions are one order ahead of the velocities (x_{k+1} = v_k / (k+1)), so
     L is known to order k+1 when the accelerations of order k are formed, and the
     range rate is L' = sum (j+1) L_{j+1} tau^j: no division by L for it.
+
+    These are the equations of :func:`~.equations.rhs_relative` (lean path: Eq. 4.48
+    in the Encke form, the charge law of Eq. 4.18) written as series: a change to the
+    physics there must be made here too. ``tests/test_taylor.py`` holds the first
+    coefficient equal to the right-hand side, and the order of the series against
+    the extended-precision reference.
     """
     for a in range(3):
         A[0, _R + a] = X[0, a] - X[0, 6 + a]
@@ -330,11 +336,13 @@ def _sample_block(X, p, n, T, B, acc, out, row):
     step's start, by Horner (the operations of :func:`_horner` for each sample).
 
     Order by order, component by component, samples innermost: the sample loop, padded
-    to a multiple of 4 (``T`` is zero beyond ``B``), compiles to vector instructions,
+    to a multiple of 4 (``T`` is set to zero beyond ``B``), compiles to vector instructions,
     and the 12 components give it independent chains (1.8x a sample loop per
     component with its own Horner pass, measured).
     """
     W = (B + 3) // 4 * 4
+    for j in range(B, W):
+        T[j] = 0.0
     for i in range(n):
         c = X[p, i]
         o = i * _BLOCK
@@ -438,21 +446,21 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
                 else:
                     lo = mid
             t_lim = t + hi
-        while kn < n_samples and t_eval[kn] <= t_lim:
-            if t_eval[kn] == t_new:
-                for i in range(n):
-                    out[kn, i] = y[i]
-                kn += 1
-                continue
-            B = 0
-            while (B < _BLOCK and kn + B < n_samples and t_eval[kn + B] <= t_lim
-                   and t_eval[kn + B] != t_new):
-                T[B] = t_eval[kn + B] - t
-                B += 1
-            for j in range(B, B + 3):
-                T[j] = 0.0
+        # the samples of this step, kn..ke-1; one at the step's end is the new state
+        ke = kn
+        while ke < n_samples and t_eval[ke] <= t_lim:
+            ke += 1
+        end = ke - 1 if ke > kn and t_eval[ke - 1] == t_new else ke
+        while kn < end:
+            B = min(_BLOCK, end - kn)
+            for j in range(B):
+                T[j] = t_eval[kn + j] - t
             _sample_block(X, p, n, T, B, acc, out, kn)
             kn += B
+        if kn < ke:
+            for i in range(n):
+                out[kn, i] = y[i]
+            kn += 1
         if hit:
             return 1, t_lim, steps
         for i in range(n):
