@@ -79,31 +79,32 @@ def _nonlinear_case(name, overrides=None, dynamics="relative"):
     return problem, Y0, P
 
 
-@pytest.mark.parametrize("name, overrides, dynamics, vectorised", [
-    ("radial-regulation", None, "relative", True),
-    ("radial-regulation", None, "inertial", False),
-    ("radial-regulation", {"plasma.debye_length": 40.0}, "relative", False),
-    ("along-track-srp", None, "relative", False),
-    ("orbit-normal-regulation", None, "relative", False),
+@pytest.mark.parametrize("name, overrides, dynamics, vectorised, series", [
+    ("radial-regulation", None, "relative", True, True),
+    ("radial-regulation", None, "inertial", False, False),
+    ("radial-regulation", {"plasma.debye_length": 40.0}, "relative", False, True),
+    ("radial-regulation", {"control.q_max": 2e-6}, "relative", False, False),
+    ("along-track-srp", None, "relative", False, False),
+    ("orbit-normal-regulation", None, "relative", False, False),
 ])
-def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, vectorised):
+def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, vectorised,
+                                                    series):
     problem, Y0, P = _nonlinear_case(name, overrides, dynamics)
     if dynamics == "relative":
         assert bool(lean(problem.p)) == vectorised
-    series = engine.uses_series(MODELS[dynamics], problem.p, problem.rtol)
-    assert series == vectorised          # the charge-only runs go to the series
+    assert engine.uses_series(MODELS[dynamics], problem.p, problem.rtol) == series
     for method in METHODS if series else ("rule",):
         _assert_runs_equal_singles(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
                                    problem.atol, np.zeros(RUNS), method=method)
 
 
 def test_a_mixed_batch_gives_each_run_its_own_engine_and_bits():
-    """Charge-only runs (series) and plasma runs (pair) in one batch, interleaved."""
+    """Charge-only runs (series) and runs with a charge limit (pair) in one batch."""
     problem, Y0, P = _nonlinear_case("radial-regulation")
-    plasma = build(load_scenario("radial-regulation").replace(
+    limited = build(load_scenario("radial-regulation").replace(
         {"simulation.duration": 20000.0, "simulation.samples": 57,
-         "plasma.debye_length": 40.0}))
-    P[1::3] = plasma.p
+         "control.q_max": 2e-6}))
+    P[1::3] = limited.p
     kinds = [bool(engine.uses_series(0, P[k], problem.rtol)) for k in range(RUNS)]
     assert kinds == [k % 3 != 1 for k in range(RUNS)]
     _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,

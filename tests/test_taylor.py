@@ -22,6 +22,11 @@ from coulomb_tether.dynamics.reference import propagate_reference
 from coulomb_tether.simulation import observe_nonlinear
 
 
+PLASMAS = [{}, {"plasma.debye_length": 40.0},
+           {"plasma.debye_length": 60.0, "plasma.screening": "yukawa"},
+           {"plasma.debye_length": 40.0, "plasma.compensate": False}]
+
+
 @pytest.fixture(scope="module")
 def w1():
     return build(load_scenario("radial-regulation"))
@@ -49,23 +54,32 @@ def test_order_of_convergence_on_the_linear_model_against_expm(w1, p):
     assert _measured_order(errors) == pytest.approx([p, p], abs=0.25), errors
 
 
-@pytest.mark.parametrize("p", [5, 7])
-def test_order_of_convergence_on_the_charge_only_equations(w1, p):
-    """The same on the nonlinear equations: every coefficient up to order p is right."""
+@pytest.mark.parametrize("p, plasma, runs", [
+    (5, {}, (12, 24, 48)), (7, {}, (12, 24, 48)),
+    # in a plasma (measured 3.91, 3.96 and 4.09, 4.05)
+    (4, PLASMAS[2], (24, 48, 96)), (4, PLASMAS[3], (24, 48, 96))])
+def test_order_of_convergence_on_the_charge_only_equations(p, plasma, runs):
+    """The same on the nonlinear equations, in vacuum and in a plasma: every
+    coefficient up to order p is right."""
+    w1 = build(load_scenario("radial-regulation").replace(plasma))
     T = 3.0
     problem = replace(w1, tau=np.linspace(0.0, T, 61))        # macro steps of 0.05
     ref = propagate_reference(problem)[0][-1].astype(float)
     errors = []
-    for steps in (12, 24, 48):
+    for steps in runs:
         y = taylor.propagate_fixed(MODELS["relative"], w1.y0, w1.p, p, T / steps, steps)
         errors.append(np.abs(y - ref).max())
     assert min(errors) > 1e-13                  # above the rounding floor
     assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
 
 
-def test_first_coefficient_is_the_right_hand_side(w1):
+@pytest.mark.parametrize("plasma", PLASMAS)
+def test_first_coefficient_is_the_right_hand_side(plasma):
+    """In vacuum and in a plasma (both screening laws, with and without the
+    controller's compensation)."""
     rng = np.random.default_rng(1)
-    scn = load_scenario("radial-regulation")
+    scn = load_scenario("radial-regulation").replace(plasma)
+    w1 = build(scn)
     for _ in range(20):
         values = dict(scn.to_dict()["initial"], dL=rng.uniform(-5, 5),
                       psi=rng.uniform(-0.5, 0.5), theta=rng.uniform(-0.5, 0.5))
@@ -75,7 +89,7 @@ def test_first_coefficient_is_the_right_hand_side(w1):
         rhs_relative(0.0, y0, w1.p, f)
         X = np.zeros((3, 12))
         X[0] = y0
-        taylor.jet_relative(X, np.zeros((3, taylor.NAUX)), 2, *w1.p[:7])
+        taylor._jet(MODELS["relative"], X, np.zeros((3, taylor.NAUX)), 2, w1.p)
         np.testing.assert_allclose(X[1], f, rtol=1e-13, atol=1e-15 * np.abs(f).max())
 
 
@@ -148,8 +162,15 @@ def test_the_rule_sends_only_smooth_covered_runs_to_the_series():
     assert not engine.uses_series(MODELS["inertial"], charge_only, 5e-12)
     assert engine.uses_series(linear, linear_params(np.eye(3)), 5e-12)
     assert not engine.uses_series(MODELS["ltv"], charge_only, 5e-12)
-    for name, overrides in (("radial-regulation", {"plasma.debye_length": 40.0}),
-                            ("along-track-srp", {}), ("orbit-normal-regulation", {})):
+    assert taylor.RTOL_MAX == 1e-8                      # as README.md says
+    for overrides in ({"plasma.debye_length": 40.0},
+                      {"plasma.debye_length": 40.0, "plasma.screening": "yukawa",
+                       "plasma.compensate": False}):
+        p = build(load_scenario("radial-regulation").replace(overrides)).p
+        assert engine.uses_series(relative, p, 5e-12), overrides
+    for name, overrides in (("radial-regulation", {"control.q_max": 2e-6}),
+                            ("radial-expand", {}), ("along-track-srp", {}),
+                            ("orbit-normal-regulation", {})):
         p = build(load_scenario(name).replace(overrides)).p
         assert not engine.uses_series(relative, p, 5e-12), name
 
@@ -182,3 +203,24 @@ def test_mixed_tolerance_relative_above_atol_over_rtol_absolute_below():
     assert runs[1.0][0] == runs[1e2][0]         # relative: the same steps at any scale
     assert runs[1e-10][0] < runs[1.0][0]        # absolute: fewer (measured 3 < 8)
     assert runs[1.0][1] < rtol and runs[1e2][1] < 100 * rtol and runs[1e-10][1] < atol, runs
+
+
+@pytest.mark.parametrize("plasma, bound", [
+    (PLASMAS[1], 2e-13),                 # measured 6.0e-14 m (the pair: 2.4e-12 m)
+    (PLASMAS[2] | {"plasma.compensate": False}, 2e-13),    # 8.9e-14 m (pair 1.7e-12 m)
+])
+def test_plasma_runs_against_the_extended_precision_reference(plasma, bound):
+    """One day in a plasma (the reference writes the screening and the controller's
+    compensation again, in 80-bit arithmetic), through the public engine entry."""
+    scn = load_scenario("radial-regulation").replace(
+        {**plasma, "simulation.duration": 86400.0, "simulation.samples": 481})
+    problem = build(scn)
+    assert engine.uses_series(MODELS["relative"], problem.p, problem.rtol)
+    ref = observe_nonlinear(problem, propagate_reference(problem)[0].astype(float))
+    out = np.empty((problem.tau.size, 12))
+    status, _, steps = engine.integrate(MODELS["relative"], problem.y0, problem.p,
+                                        problem.tau, problem.rtol, problem.atol, 0.0,
+                                        10_000_000, out)
+    assert status == 0 and steps < 40                  # 29-30 steps
+    dL, da = _errors(problem, out, ref)
+    assert dL <= bound and da <= 1e-14, (dL, da)

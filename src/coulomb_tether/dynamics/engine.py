@@ -47,7 +47,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import taylor
-from .equations import LANES, MODELS, lean, rhs, rhs_linear, rhs_relative_lanes
+from .equations import LANES, MODELS, charge_only, lean, rhs, rhs_linear, rhs_relative_lanes
 from .layout import NLEAN
 from .tableaus import N_STAGES, N_STAGES_DENSE, verner98
 
@@ -334,11 +334,11 @@ def uses_series(model, p, rtol):
     ``rtol`` is integrated by Taylor series (:mod:`.taylor`), else by Verner's pair.
 
     The rule: the series for the smooth models it covers (the charge-only relative
-    equations, :func:`~.equations.lean`, and the linear model) at ``rtol <=
-    taylor.RTOL_MAX``; the pair for every other run, and for looser tolerances.
+    equations in vacuum or plasma, :func:`~.equations.charge_only`, and the linear
+    model) at ``rtol <= taylor.RTOL_MAX``; the pair for every other run, and for looser
+    tolerances.
     """
-    lean_run = model == _RELATIVE and lean(p)
-    return taylor.covers(model, p, rtol, lean_run)
+    return taylor.covers(model, p, rtol, model == _RELATIVE and charge_only(p))
 
 
 @njit(cache=True, error_model="numpy")

@@ -131,6 +131,15 @@ LANES = 16
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def charge_only(p):
+    """True for charge control about a constant reference with no charge limit, no
+    thrusters and no perturbations, in vacuum or in a plasma: the runs of
+    :func:`jet_relative <coulomb_tether.dynamics.taylor.jet_relative>`."""
+    return (p[CONFIG] == 0.0 and p[REF_KIND] == 0.0 and p[Q_MAX] == 0.0
+            and not _perturbed(p))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def lean(p):
     """True when :func:`rhs_relative_lanes` applies to ``p``.
 

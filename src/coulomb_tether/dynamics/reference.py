@@ -13,7 +13,7 @@ configurations of chapter 4); it raises for anything else rather than guess.
 
 import numpy as np
 
-from .layout import CONFIG, PERTURB1, PERTURB2, Q_MAX, REF_KIND, YUKAWA
+from .layout import COMPENSATE, CONFIG, PERTURB1, PERTURB2, Q_MAX, REF_KIND, YUKAWA
 
 LD = np.longdouble
 #: step-number sequence of the extrapolation (order 2 * len = 12 in the macro step)
@@ -33,6 +33,10 @@ def _rhs(y, p):
     if inv_debye != 0:
         x = L * inv_debye
         f = np.exp(-x) * ((1 + x) if yukawa else 1)
+        if p[COMPENSATE] != 0:
+            # the controller divides its charge by the screening at the reference
+            xr = lref * inv_debye
+            Q = Q / (np.exp(-xr) * ((1 + xr) if yukawa else 1))
     s = Q * f / (L * L * L)
     out = np.empty(12, dtype=LD)
     for k, w in ((0, w1 * s), (6, -w2 * s)):

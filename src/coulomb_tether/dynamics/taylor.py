@@ -25,11 +25,13 @@ recurrences are written with several independent sums in each loop, so that a si
 run keeps the processor's pipelines full; each run is computed alone, so an ensemble
 gives every run the bits it gets alone.
 
-Covered: the charge-only relative equations (:func:`~.equations.lean`: charge control
-about a constant reference, vacuum, no limit, no thrusters or perturbations) and the
-constant-coefficient linear model. Everything else (charge saturation and thrust
-laws, whose kinks a series does not see; plasma, profiles, perturbations) stays on the
-Runge-Kutta engine (:mod:`.engine`, whose :func:`~.engine.integrate_batch` dispatches).
+Covered: the charge-only relative equations (:func:`~.equations.charge_only`: charge
+control about a constant reference, no limit, no thrusters or perturbations; in vacuum
+or in a plasma, either screening law, with or without the controller's compensation)
+and the constant-coefficient linear model. Everything else (charge saturation and
+thrust laws, whose kinks a series does not see; reference profiles, perturbations)
+stays on the Runge-Kutta engine (:mod:`.engine`, whose :func:`~.engine.integrate_batch`
+dispatches).
 
 Status codes are the engine's (:data:`coulomb_tether.dynamics.engine.STATUS`).
 """
@@ -39,7 +41,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import C1, C2, L_REF, Q_REF, RN, W1, W2
+from ..screening import screening_factor
+from .layout import C1, C2, COMPENSATE, INV_DEBYE, L_REF, Q_REF, RN, W1, W2, YUKAWA
 
 #: model codes the series covers (:data:`~.equations.MODELS`)
 RELATIVE, LINEAR = 0, 2
@@ -67,8 +70,11 @@ _DQA = 14       # k q_k of craft 1, 2 (the power recurrences' weights, formed on
 _DUA = 16       # k u_k of craft 1, 2
 _DL = 18        # k L_k
 _DM = 19        # k M_k
+_E = 20         # exp(-L / lambda_d) (plasma)
+_F = 21         # the screening factor f(L / lambda_d) (plasma)
+_QF = 22        # Q f: the charge the force sees (Q itself in vacuum)
 #: columns of the auxiliary series of :func:`jet_relative`
-NAUX = 20
+NAUX = 23
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -78,14 +84,14 @@ def order(rtol):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
-def covers(model, p, rtol, lean_run):
+def covers(model, p, rtol, charge_only_run):
     """True when the series integrates a run of ``model`` with parameters ``p``.
 
-    ``lean_run`` is :func:`~.equations.lean` of ``p`` (the caller has it).
+    ``charge_only_run`` is :func:`~.equations.charge_only` of ``p`` (the caller has it).
     """
     if not rtol <= RTOL_MAX:
         return False
-    return model == LINEAR or (model == RELATIVE and lean_run)
+    return model == LINEAR or (model == RELATIVE and charge_only_run)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -101,12 +107,16 @@ def _gravity_start(X, A, o, c, Rn):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
-def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref):
+def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
+                 fref=1.0):
     """Taylor coefficients 1..p of the charge-only relative equations into ``X``.
 
     ``X`` (p + 1, 12) holds the state in row 0 (``[rho1, rho1', rho2, rho2']``); row
     k receives the coefficient of tau^k. ``A`` (p + 1, :data:`NAUX`) receives the auxiliary
-    series. Parameters as in :func:`~.equations.rhs_relative_lanes`.
+    series. Parameters as in :func:`~.equations.rhs_relative_lanes`; in a plasma,
+    ``inv`` = L0 / lambda_d, ``yukawa`` the screening law, and ``fref`` the screening
+    factor at the reference that the controller divides its charge by (1 when it does
+    not compensate). The screening exp(-inv L) follows from E' = -inv L' E.
 
     The positions are one order ahead of the velocities (x_{k+1} = v_k / (k+1)), so
     L is known to order k+1 when the accelerations of order k are formed, and the
@@ -221,9 +231,32 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref):
             A[k, _M] = mk
             A[k, _DM] = k * mk
             # Q = q_ref - L_ref^2 (C1 (L - L_ref) + C2 L'), Eq. 4.18
-            A[k, _Q] = -lr2 * (g1 * A[k, _L] + g2 * (m * A[m, _L]))
+            A[k, _Q] = -lr2 * (g1 * A[k, _L] + g2 * (m * A[m, _L])) / fref
         else:
-            A[0, _Q] = qref - lr2 * (g1 * (L0 - lref) + g2 * A[1, _L])
+            A[0, _Q] = (qref - lr2 * (g1 * (L0 - lref) + g2 * A[1, _L])) / fref
+        if inv != 0.0:
+            # plasma: the force sees Q f(L / lambda_d), f = E or E (1 + inv L)
+            if k == 0:
+                A[0, _E] = math.exp(-inv * L0)
+                A[0, _F] = screening_factor(inv * L0, yukawa)
+            else:
+                se = 0.0
+                for j in range(1, k + 1):
+                    se += A[j, _DL] * A[k - j, _E]
+                A[k, _E] = -inv * se / k
+                if yukawa:
+                    sf = 0.0
+                    for i in range(k + 1):
+                        sf += A[i, _E] * A[k - i, _L]
+                    A[k, _F] = A[k, _E] + inv * sf
+                else:
+                    A[k, _F] = A[k, _E]
+            sg = 0.0
+            for i in range(k + 1):
+                sg += A[i, _Q] * A[k - i, _F]
+            A[k, _QF] = sg
+        else:
+            A[k, _QF] = A[k, _Q]
         # s = Q L^-3, the Coulomb term s r and the gravity (1 - s^-3) rho of both craft
         sq = 0.0
         fx = 0.0
@@ -237,7 +270,7 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref):
         gbz = 0.0
         for i in range(k):
             j = k - i
-            sq += A[i, _Q] * A[j, _M]
+            sq += A[i, _QF] * A[j, _M]
             si = A[i, _S]
             fx += si * A[j, 0]
             fy += si * A[j, 1]
@@ -250,7 +283,7 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref):
             gbx += cb * X[j, 6]
             gby += cb * X[j, 7]
             gbz += cb * X[j, 8]
-        sk = sq + A[k, _Q] * A[0, _M]
+        sk = sq + A[k, _QF] * A[0, _M]
         A[k, _S] = sk
         fx += sk * A[0, 0]
         fy += sk * A[0, 1]
@@ -291,8 +324,13 @@ def jet_linear(X, p, a):
 def _jet(model, X, A, p, prm):
     """Coefficients 1..p of ``model`` about the state in row 0 of ``X``."""
     if model == RELATIVE:
+        inv = prm[INV_DEBYE]
+        yukawa = prm[YUKAWA] != 0.0
+        fref = 1.0
+        if inv != 0.0 and prm[COMPENSATE] != 0.0:
+            fref = screening_factor(prm[L_REF] * inv, yukawa)
         jet_relative(X, A, p, prm[RN], prm[W1], prm[W2], prm[Q_REF], prm[C1], prm[C2],
-                     prm[L_REF])
+                     prm[L_REF], inv, yukawa, fref)
     else:
         jet_linear(X, p, prm)
 
