@@ -100,6 +100,8 @@ def test_order_follows_the_tolerance_as_heyoka_chooses_it():
     assert taylor.order(1e-13) == 16
     assert taylor.order(5e-11) == 13
     assert taylor.order(5e-12) == 15
+    # the default tolerance (README: "of order 15 at the default tolerance")
+    assert taylor.order(build(load_scenario("radial-regulation")).rtol) == 15
 
 
 def _errors(problem, y, ref):
