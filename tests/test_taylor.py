@@ -226,3 +226,20 @@ def test_plasma_runs_against_the_extended_precision_reference(plasma, bound):
     assert status == 0 and steps < 40                  # 29-30 steps
     dL, da = _errors(problem, out, ref)
     assert dL <= bound and da <= 1e-14, (dL, da)
+
+
+def test_the_dataset_names_the_integrator_that_ran():
+    from coulomb_tether.simulation import simulate_arrays
+
+    short = {"simulation.duration": 3600.0, "simulation.samples": 5}
+    radial = simulate_arrays(load_scenario("radial-regulation").replace(short))
+    assert radial.attrs["integrator"] == "Taylor series of order 15, Jorba-Zou step"
+    normal = simulate_arrays(load_scenario("orbit-normal-regulation").replace(short),
+                             model="nonlinear")
+    assert normal.attrs["integrator"].startswith("Verner 9(8)")
+    scipy = simulate_arrays(load_scenario("radial-regulation").replace(short),
+                            model="nonlinear", engine="scipy")
+    assert scipy.attrs["integrator"].startswith("scipy.integrate.solve_ivp")
+    linear = simulate_arrays(load_scenario("radial-regulation").replace(short),
+                             model="linear")
+    assert "integrator" not in linear.attrs          # the linear model's own record

@@ -201,7 +201,12 @@ def _simulate(scenario, model, engine, progress, stacklevel):
             data[name] = observe_linear(problem, linear_run(problem, lin, x0))
         else:
             data[name] = observe_nonlinear(problem, propagate(problem, engine=engine))
-    return _results(scenario, problem, data)
+    attrs = {}
+    if "nonlinear" in data:
+        from .dynamics.propagate import integrator_name
+
+        attrs["integrator"] = integrator_name(problem, engine)
+    return _results(scenario, problem, data, attrs)
 
 
 class Variable:
@@ -295,7 +300,7 @@ class Results:
                           attrs=dict(self.attrs))
 
 
-def _results(scenario, problem, data):
+def _results(scenario, problem, data, extra_attrs=None):
     def var(dims, values, name):
         unit, long_name = _ATTRS[name]
         return Variable(dims, values, {"units": unit, "long_name": long_name})
@@ -320,5 +325,5 @@ def _results(scenario, problem, data):
     attrs = {"scenario": scenario.to_toml(), "coulomb_tether_version": __version__,
              "configuration": scenario.configuration, "Q_ref": problem.q_ref,
              "Q_ref_units": "C^2", "dynamics": problem.dynamics,
-             "omega": problem.omega, "omega_units": "rad/s"}
+             "omega": problem.omega, "omega_units": "rad/s", **(extra_attrs or {})}
     return Results(variables, attrs)

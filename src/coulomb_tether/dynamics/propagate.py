@@ -93,6 +93,25 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
     return out
 
 
+def integrator_name(problem, engine="numba", dynamics=None):
+    """What integrates the nonlinear model of ``problem`` with ``engine``, in words (the
+    dataset's ``integrator`` attribute): the engine's rule
+    (:func:`~coulomb_tether.dynamics.engine.uses_series`) for ``"numba"``."""
+    if engine == "scipy":
+        return "scipy.integrate.solve_ivp, DOP853"
+    if engine == "heyoka":
+        from . import heyoka_peer
+
+        if heyoka_peer.available():
+            return "heyoka Taylor integrator"
+    dynamics = dynamics or problem.dynamics
+    if _engine.uses_series(MODELS[dynamics], problem.p, problem.rtol):
+        from .taylor import order
+
+        return f"Taylor series of order {order(problem.rtol)}, Jorba-Zou step"
+    return "Verner 9(8) Runge-Kutta pair, 8th-order interpolant"
+
+
 def raise_status(status, t_stop, contact_m):
     """Raise the :class:`PhysicalEvent` of an engine status code (0 returns).
 
