@@ -243,3 +243,29 @@ def test_the_dataset_names_the_integrator_that_ran():
     linear = simulate_arrays(load_scenario("radial-regulation").replace(short),
                              model="linear")
     assert "integrator" not in linear.attrs          # the linear model's own record
+
+
+def test_edge_cases_match_the_pair(w1):
+    """Found in review: rtol = 0 (pure absolute) goes to the pair; an empty sample set
+    leaves every output untouched; every sample at a step's end is the step's state."""
+    assert not engine.uses_series(MODELS["relative"], w1.p, 0.0)
+    n = 3
+    P = np.broadcast_to(w1.p, (n, w1.p.size)).copy()
+    Y0 = np.repeat(w1.y0[None], n, axis=0)
+    out = np.full((n, 0, 12), np.nan)
+    status, t_stop, steps = np.full(n, -1), np.full(n, -1.0), np.full(n, -1)
+    engine.integrate_batch(MODELS["relative"], Y0, P, np.empty(0), w1.rtol, w1.atol,
+                           np.zeros(n), 100, out, status, t_stop, steps)
+    assert (status == -1).all() and (t_stop == -1.0).all() and (steps == -1).all()
+    # the end of W1's 10th step twice in the sample times: both copies are the state
+    # there (tau - t at a step's end is not h to the last bit, so the series evaluated
+    # at it differs from the state in the last bits: measured in 81 of 85 step ends)
+    out = np.empty((2, 12))
+    status, t_stop, _ = taylor.integrate_run(MODELS["relative"], w1.y0, w1.p, w1.tau[[0, -1]],
+                                             w1.rtol, w1.atol, 0.0, 10, out)
+    assert status == 4                       # ten steps, ended at t_stop
+    tau = np.array([w1.tau[0], t_stop, t_stop, w1.tau[-1]])
+    out = np.full((tau.size, 12), np.nan)
+    taylor.integrate_run(MODELS["relative"], w1.y0, w1.p, tau, w1.rtol, w1.atol, 0.0, 10,
+                         out)
+    assert np.array_equal(out[1], out[2]) and np.isnan(out[3]).all()

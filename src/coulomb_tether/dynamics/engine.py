@@ -2,10 +2,10 @@
 and the rule that gives the runs it covers to the Taylor series (:mod:`.taylor`).
 
 Which method integrates a run (:func:`uses_series`): the charge-only relative
-equations and the linear model, at ``rtol <= taylor.RTOL_MAX``, go to the Taylor
-series; every other run (thrusters, charge limit, plasma, reference profiles,
-perturbations, the inertial and time-varying linear models, and looser tolerances)
-to the pair below. The rule reads only the run's own model, parameters and tolerance,
+equations (in vacuum or a plasma) and the linear model, at ``0 < rtol <=
+taylor.RTOL_MAX``, go to the Taylor series; every other run (thrusters, charge limit,
+reference profiles, perturbations, the inertial and time-varying linear models, and
+looser tolerances) to the pair below. The rule reads only the run's own model, parameters and tolerance,
 so a run takes the same path, and gets the same bits, alone and in any ensemble.
 
 The method is Verner's "most efficient" 9(8) pair (:mod:`.tableaus`, checked against
@@ -290,6 +290,8 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     path, and gets the same bits, whatever else is in the batch.
     """
     runs = Y0.shape[0]
+    if t_eval.size == 0:
+        return                  # nothing to sample: every output left untouched
     series = np.zeros(runs, np.bool_)
     n_series = 0
     for r in range(runs):

@@ -89,7 +89,7 @@ def covers(model, p, rtol, charge_only_run):
 
     ``charge_only_run`` is :func:`~.equations.charge_only` of ``p`` (the caller has it).
     """
-    if not rtol <= RTOL_MAX:
+    if not 0.0 < rtol <= RTOL_MAX:      # (rtol = 0, pure absolute: the pair)
         return False
     return model == LINEAR or (model == RELATIVE and charge_only_run)
 
@@ -416,6 +416,8 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     """
     n = y0.size
     n_samples = t_eval.size
+    if n_samples == 0:                       # nothing to sample: as the pair, untouched
+        return 0, 0.0, 0
     t = t_eval[0]
     t_end = t_eval[-1]
     for i in range(n):
@@ -484,18 +486,20 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
                 else:
                     lo = mid
             t_lim = t + hi
-        # the samples of this step, kn..ke-1; one at the step's end is the new state
+        # the samples of this step, kn..ke-1; those at the step's end are the new state
         ke = kn
         while ke < n_samples and t_eval[ke] <= t_lim:
             ke += 1
-        end = ke - 1 if ke > kn and t_eval[ke - 1] == t_new else ke
+        end = ke
+        while end > kn and t_eval[end - 1] == t_new:
+            end -= 1
         while kn < end:
             B = min(_BLOCK, end - kn)
             for j in range(B):
                 T[j] = t_eval[kn + j] - t
             _sample_block(X, p, n, T, B, acc, out, kn)
             kn += B
-        if kn < ke:
+        while kn < ke:
             for i in range(n):
                 out[kn, i] = y[i]
             kn += 1
