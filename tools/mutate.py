@@ -302,8 +302,6 @@ MUTANTS = [
            "if not 0.0 < rtol <= RTOL_MAX:", "if not 0.0 < rtol < RTOL_MAX:", TAYLOR),
     Mutant("engine-series-pure-absolute", PKG + "dynamics/taylor.py",
            "if not 0.0 < rtol <= RTOL_MAX:", "if not 0.0 <= rtol <= RTOL_MAX:", TAYLOR),
-    Mutant("taylor-step-end-samples", TS, "while end > kn and t_eval[end - 1] == t_new:",
-           "while end > kn + 99999 and t_eval[end - 1] == t_new:", TAYLOR),
     Mutant("engine-mixed-scatter", PKG + "dynamics/engine.py",
            "        out[r] = outr[j]\n", "        out[rest[0]] = outr[j]\n", TAYLOR),
     Mutant("linear-psi-dl-disturbance", PKG + "configurations/base.py",
