@@ -47,7 +47,8 @@ import numpy as np
 from numba import njit, prange
 
 from . import taylor
-from .equations import LANES, MODELS, charge_only, lean, rhs, rhs_linear, rhs_relative_lanes
+from .equations import (LANES, MODELS, charge_only, distance, lean, rhs, rhs_linear,
+                        rhs_relative_lanes)
 from .layout import NLEAN
 from .tableaus import N_STAGES, N_STAGES_DENSE, verner98
 
@@ -199,11 +200,6 @@ def _interpolate(G, n, x, TV, out):
         for q in range(1, _NQ):
             acc += TV[q] * G[q * n + i]
         out[i] = G[_NQ * n + i] + acc
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _distance(x1, y1, z1, x2, y2, z2):
-    return np.sqrt((x1 - x2) ** 2 + (y1 - y2) ** 2 + (z1 - z2) ** 2)
 
 
 @njit(cache=True, error_model="numpy")
@@ -500,7 +496,7 @@ def _step_batch(kind, model, Y0, P, t_eval, rtol, atol, contact, max_steps, out,
                     accept[l] = True
                     if k_next[l] < n_samples and t_eval[k_next[l]] <= t[l] + h[l]:
                         need_dense = True
-                    if collisions and contact[run[l]] > 0.0 and _distance(
+                    if collisions and contact[run[l]] > 0.0 and distance(
                             YN[l], YN[S + l], YN[2 * S + l], YN[6 * S + l], YN[7 * S + l],
                             YN[8 * S + l]) < contact[run[l]]:
                         need_dense = True
@@ -528,7 +524,7 @@ def _step_batch(kind, model, Y0, P, t_eval, rtol, atol, contact, max_steps, out,
                         G[q * n + i] = F[q * m + i * S + l]
                 for i in range(n):
                     G[_NQ * n + i] = Y[i * S + l]
-            hit = collisions and contact[r] > 0.0 and _distance(
+            hit = collisions and contact[r] > 0.0 and distance(
                 YN[l], YN[S + l], YN[2 * S + l], YN[6 * S + l], YN[7 * S + l],
                 YN[8 * S + l]) < contact[r]
             if hit:
@@ -537,7 +533,7 @@ def _step_batch(kind, model, Y0, P, t_eval, rtol, atol, contact, max_steps, out,
                 for _ in range(60):
                     mid = 0.5 * (lo + hi)
                     _interpolate(G, n, mid, TV, yi)
-                    if _distance(yi[0], yi[1], yi[2], yi[6], yi[7], yi[8]) < contact[r]:
+                    if distance(yi[0], yi[1], yi[2], yi[6], yi[7], yi[8]) < contact[r]:
                         hi = mid
                     else:
                         lo = mid
@@ -600,7 +596,7 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
     if uses_series(model, p, rtol):
         return taylor.integrate_run(model, y0, p, t_eval, rtol, atol, contact, max_steps,
                                     out)
-    lean_run = model == _LINEAR or (model == MODELS["relative"] and lean(p))
+    lean_run = model == _LINEAR or (model == _RELATIVE and lean(p))
     kernel = _integrate_lean if lean_run else _integrate_any
     return kernel(model, y0, p, t_eval, rtol, atol, contact, max_steps, out)
 

@@ -145,8 +145,13 @@ def lean(p):
 
     Charge control only, in vacuum, about a constant reference with no charge limit.
     """
-    return (p[CONFIG] == 0.0 and p[INV_DEBYE] == 0.0 and p[REF_KIND] == 0.0
-            and p[Q_MAX] == 0.0 and not _perturbed(p))
+    return p[INV_DEBYE] == 0.0 and charge_only(p)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def distance(x1, y1, z1, x2, y2, z2):
+    """|r1 - r2|: the separation the engines test against the contact distance."""
+    return math.sqrt((x1 - x2) ** 2 + (y1 - y2) ** 2 + (z1 - z2) ** 2)
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -42,6 +42,7 @@ import numpy as np
 from numba import njit
 
 from ..screening import screening_factor
+from .equations import distance
 from .layout import C1, C2, COMPENSATE, INV_DEBYE, L_REF, Q_REF, RN, W1, W2, YUKAWA
 
 #: model codes the series covers (:data:`~.equations.MODELS`)
@@ -58,23 +59,22 @@ _SAFETY_EXP = 0.7
 
 # columns of the auxiliary series of the relative equations
 _R = 0          # 0..2: r = rho1 - rho2
-_P = 3          # L^2
-_L = 4          # L
-_M = 5          # L^-3
-_Q = 6          # commanded charge product
-_S = 7          # Q L^-3
-_QA = 8         # q of craft 1, 2: (2 Rn x + |rho|^2) / Rn^2
-_UA = 10        # (1 + q)^-3/2 of craft 1, 2
-_CA = 12        # 1 - (1 + q)^-3/2 of craft 1, 2
-_DQA = 14       # k q_k of craft 1, 2 (the power recurrences' weights, formed once)
-_DUA = 16       # k u_k of craft 1, 2
-_DL = 18        # k L_k
-_DM = 19        # k M_k
-_E = 20         # exp(-L / lambda_d) (plasma)
-_F = 21         # the screening factor f(L / lambda_d) (plasma)
-_QF = 22        # Q f: the charge the force sees (Q itself in vacuum)
+_L = 3          # L
+_M = 4          # L^-3
+_Q = 5          # commanded charge product
+_S = 6          # Q L^-3
+_QA = 7         # q of craft 1, 2: (2 Rn x + |rho|^2) / Rn^2
+_UA = 9         # (1 + q)^-3/2 of craft 1, 2
+_CA = 11        # 1 - (1 + q)^-3/2 of craft 1, 2
+_DQA = 13       # k q_k of craft 1, 2 (the power recurrences' weights, formed once)
+_DUA = 15       # k u_k of craft 1, 2
+_DL = 17        # k L_k
+_DM = 18        # k M_k
+_E = 19         # exp(-L / lambda_d) (plasma)
+_F = 20         # the screening factor f(L / lambda_d) (plasma)
+_QF = 21        # Q f: the charge the force sees (Q itself in vacuum)
 #: columns of the auxiliary series of :func:`jet_relative`
-NAUX = 23
+NAUX = 22
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -133,7 +133,6 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
     rx, ry, rz = A[0, _R], A[0, _R + 1], A[0, _R + 2]
     P0 = rx * rx + ry * ry + rz * rz
     L0 = math.sqrt(P0)
-    A[0, _P] = P0
     A[0, _L] = L0
     A[0, _M] = 1.0 / (L0 * L0 * L0)
     _gravity_start(X, A, 0, 0, Rn)
@@ -188,7 +187,6 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
                                          + A[j, 2] * A[j, 2])
             sa = 2.0 * (ax + ay + az)
             sb = 2.0 * (bx + by + bz)
-        A[m, _P] = Pm
         # L = sqrt(L^2): 2 L0 L_m = P_m - sum_{i=1}^{m-1} L_i L_{m-i}
         sl = 0.0
         for i in range(1, (m + 1) // 2):
@@ -397,11 +395,6 @@ def _sample_block(X, p, n, T, B, acc, out, row):
             out[row + j, i] = acc[i * _BLOCK + j]
 
 
-@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
-def _separation(y):
-    return math.sqrt((y[0] - y[6]) ** 2 + (y[1] - y[7]) ** 2 + (y[2] - y[8]) ** 2)
-
-
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
 def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     """Integrate one run of ``model`` by Taylor series, sampling at ``t_eval``.
@@ -432,7 +425,7 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     A = np.zeros((p + 1, NAUX))
     y = np.empty(n)
     ym = np.empty(n)
-    T = np.zeros(_BLOCK + 3)
+    T = np.zeros(_BLOCK)
     acc = np.empty(n * _BLOCK)
     for i in range(n):
         X[0, i] = y0[i]
@@ -474,14 +467,14 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
         steps += 1
         t_new = t_end if last else t + h
         t_lim = t_new
-        hit = collisions and _separation(y) < contact
+        hit = collisions and distance(y[0], y[1], y[2], y[6], y[7], y[8]) < contact
         if hit:
             # bisect the series for the first crossing of the contact distance
             lo, hi = 0.0, h
             for _ in range(60):
                 mid = 0.5 * (lo + hi)
                 _horner(X, p, n, mid, ym)
-                if _separation(ym) < contact:
+                if distance(ym[0], ym[1], ym[2], ym[6], ym[7], ym[8]) < contact:
                     hi = mid
                 else:
                     lo = mid
