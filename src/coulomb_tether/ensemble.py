@@ -1,7 +1,7 @@
 """Ensembles: many nonlinear runs of one scenario with varied initial conditions.
 
 ``simulate_ensemble(scenario, initial)`` integrates every run with the compiled engine
-in parallel (numba threads over runs). Runs are independent and deterministic, so the
+in parallel (threads over blocks of runs, in compiled code that holds no GIL). Runs are independent and deterministic, so the
 result does not depend on the number of threads: parallel equals serial bit for bit.
 
 Memory stays bounded: each thread integrates one block of runs at a time into its own
@@ -128,7 +128,7 @@ def simulate_ensemble(scenario, initial, *, reduce="none", tail=0.1, settle_dL=S
         call has its own start, and its threads wait for the slowest block at its end:
         fewer, larger calls are faster (``benchmarks/bench_ensemble.py``).
     threads : int, optional
-        numba threads (default: numba's default, all cores).
+        threads (default: ``numba.get_num_threads()``, all cores unless set).
     max_bytes : int
         Refuse ``reduce="none"`` when the output would exceed this many bytes.
     progress : callable, optional
@@ -246,33 +246,29 @@ def _run(scenario, problem, arrays, n, mode, tail, settle_dL, chunk, threads, pr
     t_stop = np.zeros(n)
     n_steps = np.zeros(n, dtype=np.int64)
     scales = np.array([m1, m2, problem.l0, problem.q0, problem.omega])
-    previous = _set_threads(threads)
-    workers = numba.get_num_threads()
-    try:
-        for start in range(0, n, chunk):
-            stop = min(start + chunk, n)
-            k = stop - start
-            # all runs of the chunk at once: row i is exactly run i's single-run state
-            values = {**base, **{key: arr[start:stop] for key, arr in arrays.items()}}
-            # a writable copy always: a read-only view (the offsets already (k, 12))
-            # would be another type to numba, and compile the kernel a second time
-            Y0 = np.array(np.broadcast_to(
-                initial_offsets(problem.config, values, problem.l0, problem.omega, m1, m2),
-                (k, 12)), order="C")
-            if dynamics == "inertial":
-                Y0 = to_inertial(0.0, Y0, problem.rn)
-            P = np.broadcast_to(problem.p, (k, problem.p.size)).copy()
-            block = block_size(samples, k, workers)
-            with _buffers((workers, block, samples, 12)) as buffers:
-                _observe.integrate_observe_many(
-                    MODELS[dynamics], Y0, P, problem.tau, problem.rtol, problem.atol,
-                    np.full(k, contact), 10_000_000, scales, dynamics == "inertial", rows,
-                    start, first_tail, mode, options, hist, stats, status[start:stop],
-                    t_stop[start:stop], n_steps[start:stop], block, buffers)
-            if progress is not None:
-                progress(stop)
-    finally:
-        _set_threads(previous)
+    workers = numba.get_num_threads() if threads is None else threads
+    for start in range(0, n, chunk):
+        stop = min(start + chunk, n)
+        k = stop - start
+        # all runs of the chunk at once: row i is exactly run i's single-run state
+        values = {**base, **{key: arr[start:stop] for key, arr in arrays.items()}}
+        # a writable copy always: a read-only view (the offsets already (k, 12))
+        # would be another type to numba, and compile the kernel a second time
+        Y0 = np.array(np.broadcast_to(
+            initial_offsets(problem.config, values, problem.l0, problem.omega, m1, m2),
+            (k, 12)), order="C")
+        if dynamics == "inertial":
+            Y0 = to_inertial(0.0, Y0, problem.rn)
+        P = np.broadcast_to(problem.p, (k, problem.p.size)).copy()
+        block = block_size(samples, k, workers)
+        with _buffers((workers, block, samples, 12)) as buffers:
+            _observe.integrate_observe_many(
+                MODELS[dynamics], Y0, P, problem.tau, problem.rtol, problem.atol,
+                np.full(k, contact), 10_000_000, scales, dynamics == "inertial", rows,
+                start, first_tail, mode, options, hist, stats, status[start:stop],
+                t_stop[start:stop], n_steps[start:stop], block, buffers)
+        if progress is not None:
+            progress(stop)
     return (hist if mode == _observe.HISTORIES else stats), status, t_stop, n_steps
 
 
@@ -353,13 +349,6 @@ def release_buffers():
             _results_pool.popleft()[0].close()
         except IndexError:
             break
-
-
-def _set_threads(threads):
-    previous = numba.get_num_threads()
-    if threads is not None:          # checked by simulate_ensemble
-        numba.set_num_threads(threads)
-    return previous
 
 
 def _dataset(scenario, problem, arrays, out, status, t_stop, n_steps, reduce, tail,

@@ -19,7 +19,7 @@ exact separation and separation rate.
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..configurations.base import reduced_mass
 from ..control import charge_about, thrust_feedback
@@ -466,7 +466,6 @@ def _metrics(tau, Y, count, p, l0, q0, omega, settle_dL, T, out):
     out[4] = T[1, samples - 1] if count == samples else np.nan
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
 def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales,
                            inertial, rows, first, first_tail, mode, options, hist, stats,
                            status, t_stop, n_steps, block, buffers):
@@ -489,29 +488,48 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
     ``t_stop``, ``n_steps`` are this call's (runs,). ``buffers`` (workers, block,
     samples, 12) holds each worker's sampled states (the caller may keep it between
     calls: fresh memory pays its page faults on every call); one worker per thread.
+    Worker w takes blocks w, w + workers, ...: each is a Python thread running the
+    compiled :func:`_observe_worker`, which holds no GIL (numba's parallel loops compile
+    for 12 s on an empty cache; these threads need no compilation of their own).
 
     Each block of ``block`` runs is one :func:`coulomb_tether.dynamics.engine.integrate_batch`
     (runs side by side in vector lanes); every run's result is the one it gets alone, so
     the result does not depend on the number of threads or the block size.
     """
+    args = (model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales, inertial, rows,
+            first, first_tail, mode, options, hist, stats, status, t_stop, n_steps, block,
+            buffers)
+    workers = buffers.shape[0]
+    if workers == 1:
+        _observe_worker(0, *args)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(workers) as pool:
+        for f in [pool.submit(_observe_worker, w, *args) for w in range(workers)]:
+            f.result()
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _observe_worker(w, model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales,
+                    inertial, rows, first, first_tail, mode, options, hist, stats, status,
+                    t_stop, n_steps, block, buffers):
+    """Worker ``w`` of :func:`integrate_observe_many`: its blocks, in its buffers."""
     n_samples = t_eval.size
     runs = Y0.shape[0]
     blocks = (runs + block - 1) // block
     workers = buffers.shape[0]
-    # one worker per thread, each with its own buffers: a fresh buffer per block would
-    # pay its page faults again every block
-    for w in prange(workers):
-        buf = buffers[w]
-        T = np.empty((NCHAN, n_samples))
-        rel = np.empty(12)
-        for b in range(w, blocks, workers):
-            lo = b * block
-            hi = min(runs, lo + block)
-            integrate_batch(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol, contact[lo:hi],
-                            max_steps, buf[:hi - lo], status[lo:hi], t_stop[lo:hi],
-                            n_steps[lo:hi])
-            _observe_block(buf, lo, hi, t_eval, P, scales, inertial, rows, first,
-                           first_tail, mode, options, hist, stats, status, t_stop, T, rel)
+    buf = buffers[w]
+    T = np.empty((NCHAN, n_samples))
+    rel = np.empty(12)
+    for b in range(w, blocks, workers):
+        lo = b * block
+        hi = min(runs, lo + block)
+        integrate_batch(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol, contact[lo:hi],
+                        max_steps, buf[:hi - lo], status[lo:hi], t_stop[lo:hi],
+                        n_steps[lo:hi])
+        _observe_block(buf, lo, hi, t_eval, P, scales, inertial, rows, first,
+                       first_tail, mode, options, hist, stats, status, t_stop, T, rel)
 
 
 @njit(cache=True, error_model="numpy")
