@@ -243,6 +243,15 @@ def test_reproduce_checks_its_folder_before_building(run_cli, workdir):
     assert _snapshot(workdir) == before
 
 
+def test_reproduce_refuses_no_workers(run_cli, workdir):
+    before = _snapshot(workdir)
+    for n in ("0", "-2"):
+        code, _, err = run_cli("reproduce", "--out", "r", "--workers", n)
+        assert code == 2, err
+        _one_error(err, f"--workers = {n}", "must be at least 1")
+    assert _snapshot(workdir) == before
+
+
 def test_new_folders_are_created_only_for_a_written_output(run_cli, workdir):
     code, out, err = run_cli("sphere-map", "--n", "3", "--out", "a/b/map.nc",
                              "--plot", "a/c/map.svg")

@@ -104,6 +104,50 @@ def test_failing_entry_is_shown_and_raises(tmp_path, monkeypatch):
     assert "kaboom" in (tmp_path / "index.html").read_text()
 
 
+#: cheap entries of both kernel families (chapters 2-4 and 5)
+_SAMPLE = ["fig-2.4", "eq-4.7", "fig-4.4", "tab-5.1", "fig-5.4"]
+
+
+def _without_times(page):
+    """The page less what differs between two builds: build times and the date."""
+    page = re.sub(r"built in [0-9.]+ s", "built in - s", page)
+    return re.sub(r"generated [^.]*\.", "generated -.", page)
+
+
+def test_workers_build_the_page_one_process_builds(tmp_path):
+    one = build_report(tmp_path / "one", only=_SAMPLE).read_text()
+    two = build_report(tmp_path / "two", only=_SAMPLE, jobs=2).read_text()
+    assert "This entry failed" not in two and two.count("<figure>") >= 3
+    assert _without_times(two) == _without_times(one)
+
+
+def test_a_worker_failure_fails_its_entry_alone(tmp_path):
+    from coulomb_tether.report import build as b
+    from coulomb_tether.report.registry import Context, Entry
+
+    known = next(e for e in entries() if e.key == "eq-4.7")
+    ghost = Entry("no-such-entry", "unknown to the workers", 1, 0, lambda ctx: Section())
+    built = {}
+    b._build_in_workers([ghost, known], Context(), 2, lambda e, r: built.update({e.key: r}))
+    assert built["no-such-entry"][0] is None and "not registered" in built["no-such-entry"][1]
+    assert built["eq-4.7"][1] is None and built["eq-4.7"][0].rows
+
+
+@pytest.mark.parametrize("jobs", [0, -1, 1.5, True, "2"])
+def test_build_report_refuses_bad_jobs(tmp_path, jobs):
+    with pytest.raises(ValueError, match=f"jobs = {re.escape(repr(jobs))}"):
+        build_report(tmp_path, jobs=jobs)
+    assert not (tmp_path / "index.html").exists()
+
+
+def test_precompile_names_its_families():
+    from coulomb_tether.precompile import FAMILIES, compile_family
+
+    assert set(FAMILIES) == {"series", "general"}
+    with pytest.raises(ValueError, match="family = 'gpu'"):
+        compile_family("gpu")
+
+
 def _chromium():
     return shutil.which("chromium") or shutil.which("chromium-browser")
 

@@ -60,6 +60,9 @@ def register(sub):
                    help="use the dissertation's full resolution (slower)")
     p.add_argument("--only", metavar="KEY", action="append",
                    help="build only the entries whose key starts with KEY (repeatable)")
+    p.add_argument("--workers", metavar="N", type=int,
+                   help="worker processes building entries side by side (default: the "
+                   "usable cores, at most 2; 1 builds in this process)")
     p.set_defaults(func=cmd_reproduce)
 
 
@@ -237,13 +240,16 @@ def _poly_text(coeffs):
 
 def cmd_reproduce(args):
     from ..io import HTML
-    from ..report.build import build_report
+    from ..report.build import build_report, default_jobs
 
     from . import plan_outputs
 
     if not args.out.strip():
         raise ScenarioError("--out", "empty path: give a folder", args.out)
+    if args.workers is not None and args.workers < 1:
+        raise ScenarioError("--workers", "must be at least 1", args.workers)
     plan_outputs({"--out": (Path(args.out) / "index.html", HTML)})  # before the build
-    path = build_report(args.out, full=args.full, only=args.only, progress=True)
+    jobs = default_jobs() if args.workers is None else args.workers
+    path = build_report(args.out, full=args.full, only=args.only, progress=True, jobs=jobs)
     print(f"wrote {path}")
     return 0

@@ -6,8 +6,10 @@ An entry that fails is shown as failed (with its error) rather than hidden, and 
 """
 
 import base64
+import dataclasses
 import html
 import io as _io
+import os
 import time
 import traceback
 from pathlib import Path
@@ -60,7 +62,7 @@ figcaption { font-size: .9em; color: #444; }
 """
 
 
-def build_report(out_dir, *, full=False, only=None, progress=False):
+def build_report(out_dir, *, full=False, only=None, progress=False, jobs=1):
     """Build every registered entry and write ``out_dir/index.html`` atomically.
 
     Parameters
@@ -73,6 +75,12 @@ def build_report(out_dir, *, full=False, only=None, progress=False):
         Build only entries whose key starts with one of these prefixes.
     progress : bool
         Show a progress bar on stderr.
+    jobs : int
+        Worker processes building entries side by side (1: in this process). The
+        entries are independent and each worker compiles the kernels its entries need
+        (the numba cache on disk is shared, so a kernel one worker has written is loaded,
+        not compiled, by the other): see :func:`_build_in_workers`. The page is the
+        same whatever the number of workers.
 
     Returns
     -------
@@ -85,44 +93,115 @@ def build_report(out_dir, *, full=False, only=None, progress=False):
         ``out_dir/index.html`` cannot be written (raised before any entry is built).
     ReportError
         If any entry failed (the page, showing the failure, is written first).
+    ValueError
+        ``jobs`` is not a positive integer, or ``only`` matches no entry.
     """
     if not str(out_dir).strip():
         raise OutputError("out_dir", "empty path: give a folder", str(out_dir))
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"jobs = {jobs!r}: expected a positive integer (worker processes)")
     path = Path(out_dir) / "index.html"
     plan = OutputPlan({"out_dir": (path, HTML)})  # before the (long) build
     ctx = Context(full=full)
     todo = [e for e in entries() if not only or any(e.key.startswith(p) for p in only)]
     if not todo:
         raise ValueError(f"--only {only}: no report entry matches")
-    sections, all_rows, failures = [], [], []
     bar = None
     if progress:
         from tqdm import tqdm
-
         bar = tqdm(total=len(todo), desc="report", unit="entry")
-    for e in todo:
+    built = {}
+
+    def done(e, result):
+        built[e.key] = result
         if bar is not None:
             bar.set_postfix_str(e.key)
-        t0 = time.perf_counter()
-        try:
-            sec = e.build(ctx)
-            err = None
-        except Exception:  # an entry's failure is reported, not hidden
-            sec, err = None, traceback.format_exc()
-            failures.append(e.key)
-        sections.append((e, sec, err, time.perf_counter() - t0))
-        if sec is not None:
-            all_rows.extend(sec.rows)
-        if bar is not None:
             bar.update()
+
+    if jobs == 1 or len(todo) == 1:
+        for e in todo:
+            if bar is not None:
+                bar.set_postfix_str(e.key)
+            done(e, _build_entry(e, ctx))
+    else:
+        _build_in_workers(todo, ctx, min(jobs, len(todo)), done)
     if bar is not None:
         bar.close()
+    sections = [(e, *built[e.key]) for e in todo]       # report order, however built
+    failures = [e.key for e, sec, err, _ in sections if err is not None]
+    all_rows = [r for _, sec, err, _ in sections if err is None for r in sec.rows]
     page = _page(sections, all_rows, ctx)
     with plan.transaction() as tx:
         tx.write_text("out_dir", page)
     if failures:
         raise ReportError(f"report entries failed: {', '.join(failures)} (see {path})")
     return path
+
+
+def default_jobs():
+    """Worker processes for ``ctether reproduce``: the CPUs this process may use, at
+    most 2 (each worker compiles the kernels its entries need, so more workers than
+    kernel families compile the same code twice)."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:                     # (not on Linux)
+        cpus = os.cpu_count() or 1
+    return max(1, min(2, cpus))
+
+
+def _build_entry(e, ctx):
+    """``(section, error, seconds)`` of entry ``e``; its figures rendered to PNG."""
+    t0 = time.perf_counter()
+    try:
+        sec = _rendered(e.build(ctx))
+        err = None
+    except Exception:  # an entry's failure is reported, not hidden
+        sec, err = None, traceback.format_exc()
+    return sec, err, time.perf_counter() - t0
+
+
+def _rendered(sec):
+    """``sec`` with each figure replaced by its PNG (base64): what crosses processes."""
+    figures = [dataclasses.replace(f, figure=_png(f.figure)) for f in sec.figures]
+    return dataclasses.replace(sec, figures=figures)
+
+
+def _worker_build(key, full):
+    """A worker's task: entry ``key`` looked up in its own registry (``entries()``)."""
+    for e in entries():
+        if e.key == key:
+            return _build_entry(e, Context(full=full))
+    raise KeyError(f"report entry {key!r} is not registered in the worker process")
+
+
+def _build_in_workers(todo, ctx, jobs, done):
+    """Build ``todo`` in ``jobs`` fresh worker processes; ``done(e, result)`` as each
+    finishes.
+
+    First the workers compile the kernel families of :mod:`coulomb_tether.precompile`
+    side by side, one family each (handing out the entries at once made both workers
+    compile the general kernels, each for itself); then they take the entries in report
+    order, each the next one when it is free, and find their kernels in the disk cache.
+    A worker process that dies fails its entry (the page says so).
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from ..precompile import FAMILIES, compile_family
+
+    # spawn: a fresh interpreter, not a fork of this one and its threads
+    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        # (a family that fails to compile is no failure of the report: each entry
+        # then compiles what it needs, and reports its own error)
+        for f in [pool.submit(compile_family, name) for name in FAMILIES]:
+            f.exception()
+        futures = {pool.submit(_worker_build, e.key, ctx.full): e for e in todo}
+        for f in as_completed(futures):
+            try:
+                result = f.result()
+            except Exception:  # the worker process itself failed
+                result = (None, traceback.format_exc(), 0.0)
+            done(futures[f], result)
 
 
 def _page(sections, rows, ctx):
@@ -153,7 +232,7 @@ def _page(sections, rows, ctx):
         for f in sec.figures:
             parts.append(
                 f"<figure><img alt='{html.escape(f.label)}' src='data:image/png;base64,"
-                f"{_png(f.figure)}'><figcaption><b>{html.escape(f.label)}.</b> "
+                f"{f.figure}'><figcaption><b>{html.escape(f.label)}.</b> "
                 f"{html.escape(f.caption)}</figcaption></figure>")
         if sec.rows:
             parts += [_TABLE_HEAD, _rows_html(sec.rows), "</tbody></table>"]
