@@ -228,8 +228,7 @@ def jet_cost(order):
     def loop(X, A, p, prm, reps):
         for _ in range(reps):
             X[0, 0] += 1e-30
-            taylor.jet_relative(X, A, p, prm[0], prm[1], prm[2], prm[3], prm[4], prm[5],
-                                prm[6])
+            taylor.jet_relative(X, A, p, prm, 0.0)
         return X[p, 0]
 
     problem = build(ct.load_scenario("radial-regulation"))

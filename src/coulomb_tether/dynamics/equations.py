@@ -133,8 +133,8 @@ LANES = 16
 @njit(cache=True, inline="always", error_model="numpy")
 def charge_only(p):
     """True for charge control about a constant reference with no charge limit, no
-    thrusters and no perturbations, in vacuum or in a plasma: the runs of
-    :func:`jet_relative <coulomb_tether.dynamics.taylor.jet_relative>`."""
+    thrusters and no perturbations, in vacuum or in a plasma (in vacuum: the runs of
+    the lean lanes, :func:`lean`)."""
     return (p[CONFIG] == 0.0 and p[REF_KIND] == 0.0 and p[Q_MAX] == 0.0
             and not _perturbed(p))
 

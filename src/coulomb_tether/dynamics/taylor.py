@@ -1,11 +1,13 @@
-"""The Taylor-series engine: the charge-only equations and the linear model, to any order.
+"""The Taylor-series engine: the relative equations without thrusters and the linear
+model, to any order.
 
 Each step expands the solution about the current state in its Taylor series, to order
 ``p``, by automatic differentiation of the right-hand side: every intermediate
-quantity of the equations (the separation r, L^2, L, L^-3, the commanded charge, the
-gravity factor 1 - (r/R)^-3 of each craft) carries its own series, and one more
-coefficient of each follows from the ones before by the recurrence of its operation
-(a product is a Cauchy sum, a power ``w^a`` follows from ``w (w^a)' = a w' w^a``).
+quantity of the equations (the separation r, L^2, L, L^-3, the reference L_ref(t),
+the commanded charge, the gravity factor 1 - (r/R)^-3 of each craft) carries its own
+series, and one more coefficient of each follows from the ones before by the
+recurrence of its operation (a product is a Cauchy sum, a power ``w^a`` follows from
+``w (w^a)' = a w' w^a``).
 The step is a polynomial evaluation, and so is every sample inside it: the dense
 output is the series itself, exact to the step's own accuracy, at no extra cost of
 the right-hand side.
@@ -25,13 +27,17 @@ recurrences are written with several independent sums in each loop, so that a si
 run keeps the processor's pipelines full; each run is computed alone, so an ensemble
 gives every run the bits it gets alone.
 
-Covered: the charge-only relative equations (:func:`~.equations.charge_only`: charge
-control about a constant reference, no limit, no thrusters or perturbations; in vacuum
-or in a plasma, either screening law, with or without the controller's compensation)
-and the constant-coefficient linear model. Everything else (charge saturation and
-thrust laws, whose kinks a series does not see; reference profiles, perturbations)
-stays on the Runge-Kutta engine (:mod:`.engine`, whose :func:`~.engine.integrate_batch`
-dispatches).
+Covered: the relative equations without thrusters (charge control in vacuum or in a
+plasma, either screening law, with or without the controller's compensation; about a
+constant, ramp or smooth reference, with or without feedforward; the inertially fixed
+perturbations; the charge limit) and the constant-coefficient linear model. The time
+enters through the reference (a ramp is linear between its corners, the smooth
+profile's tanh transitions have their own recurrences) and the orbit angle that turns
+the perturbations into Hill axes. Two kinks a series does not see end a step: a ramp's
+corners, and a crossing of the charge limit, found on the polynomial of the unclipped
+charge and bisected as a contact is; on a clipped branch the charge is the constant
++-q_max. The thrust laws stay on the Runge-Kutta engine (:mod:`.engine`, whose
+:func:`~.engine.integrate_batch` dispatches).
 
 Status codes are the engine's (:data:`coulomb_tether.dynamics.engine.STATUS`).
 """
@@ -41,9 +47,13 @@ import math
 import numpy as np
 from numba import njit
 
+from ..control import reference_charge
+from ..profiles import _sech2, reference_state
 from ..screening import screening_factor
 from .equations import distance
-from .layout import C1, C2, COMPENSATE, INV_DEBYE, L_REF, Q_REF, RN, W1, W2, YUKAWA
+from .layout import (C1, C2, COMPENSATE, CONFIG, FEEDFORWARD, INV_DEBYE, PERTURB1,
+                     PERTURB2, Q_MAX, Q_REF, REF_KIND, REF_RATE, REF_SIG0, REF_SIG1,
+                     REF_T0, REF_T1, RN, W1, W2, YUKAWA)
 
 #: model codes the series covers (:data:`~.equations.MODELS`)
 RELATIVE, LINEAR = 0, 2
@@ -73,8 +83,27 @@ _DM = 18        # k M_k
 _E = 19         # exp(-L / lambda_d) (plasma)
 _F = 20         # the screening factor f(L / lambda_d) (plasma)
 _QF = 21        # Q f: the charge the force sees (Q itself in vacuum)
+_QC = 22        # the commanded charge after the charge limit (Q or the constant +-q_max)
+_LR = 23        # L_ref(t0 + tau) (a moving reference)
+_LRD = 24       # L_ref'
+_LRDD = 25      # L_ref''
+_LR2 = 26       # L_ref^2
+_QR = 27        # the reference charge q_static L_ref^3 (+ L_ref'' L_ref^2)
+_G = 28         # the feedback error C1 (L - L_ref) + C2 (L' - L_ref')
+_ER = 29        # exp(-L_ref / lambda_d) (compensation at a moving reference)
+_FR = 30        # the screening factor at L_ref, which the controller divides by
+_TH = 31        # 31, 32: tanh of the smooth profile's two transitions
+_SH = 33        # 33, 34: their sech^2
+_EP = 35        # 35..40: the perturbing accelerations of craft 1 and 2 in Hill axes
 #: columns of the auxiliary series of :func:`jet_relative`
-NAUX = 22
+NAUX = 41
+#: the charge is at its limit when |Q| is within this fraction of q_max of it: the
+#: branch then follows the direction Q moves in (a step ended at a crossing lands
+#: there, within the series' accuracy)
+_AT_LIMIT = 1e-10
+#: points of a step at which the unclipped charge is checked against the limit when a
+#: bound on its polynomial does not exclude a crossing
+_LIMIT_GRID = 16
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -84,14 +113,13 @@ def order(rtol):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
-def covers(model, p, rtol, charge_only_run):
-    """True when the series integrates a run of ``model`` with parameters ``p``.
-
-    ``charge_only_run`` is :func:`~.equations.charge_only` of ``p`` (the caller has it).
-    """
+def covers(model, p, rtol):
+    """True when the series integrates a run of ``model`` with parameters ``p``: the
+    linear model, and the relative equations without thrusters (any reference profile,
+    charge limit, perturbation or plasma), at ``0 < rtol <=`` :data:`RTOL_MAX`."""
     if not 0.0 < rtol <= RTOL_MAX:      # (rtol = 0, pure absolute: the pair)
         return False
-    return model == LINEAR or (model == RELATIVE and charge_only_run)
+    return model == LINEAR or (model == RELATIVE and p[CONFIG] == 0.0)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -107,27 +135,158 @@ def _gravity_start(X, A, o, c, Rn):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
-def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
-                 fref=1.0):
-    """Taylor coefficients 1..p of the charge-only relative equations into ``X``.
+def _reference_series(A, p, t0, prm):
+    """The reference's series about ``t0`` into ``A``; returns ``(moving, L_ref,
+    q_ref, f_ref)``.
+
+    A reference at rest (constant, or a ramp before or after its motion) needs no
+    series: then ``L_ref`` (L0), ``q_ref`` (:func:`~coulomb_tether.control.reference_charge`
+    at it, Q0) and ``f_ref`` (the screening factor the controller divides by, 1 when it
+    does not compensate) are its values. A moving one fills the columns :data:`_LR`
+    .. :data:`_QR` (and :data:`_FR` when the controller compensates in a plasma), to
+    order p: a ramp is linear in t between its corners (the steps stop there); the
+    smooth profile's transitions follow from T = tanh(u), D = sech^2(u), u = (t -
+    t_c) / sigma: T' = D / sigma, D' = -2 T D / sigma (no 1 - T^2, which cancels where
+    the transition has saturated), L_ref' = K_L (T_s - T_e) / 2, L_ref'' = K_L (D_s /
+    sigma_s - D_e / sigma_e) / 2 and L_ref the integral of L_ref'. Order 0 is
+    :func:`~coulomb_tether.profiles.reference_state` at t0.
+    """
+    kind = prm[REF_KIND]
+    qs = prm[Q_REF]
+    ff = prm[FEEDFORWARD] != 0.0
+    inv = prm[INV_DEBYE]
+    yukawa = prm[YUKAWA] != 0.0
+    compensate = inv != 0.0 and prm[COMPENSATE] != 0.0
+    lr, lrd, lrdd = reference_state(t0, prm)
+    if not (kind == 2.0 or (kind == 1.0 and lrd != 0.0)):
+        fref = screening_factor(lr * inv, yukawa) if compensate else 1.0
+        return False, lr, reference_charge(lr, lrdd, qs, ff), fref
+    rate = prm[REF_RATE]
+    A[0, _LR] = lr
+    A[0, _LRD] = lrd
+    A[0, _LRDD] = lrdd
+    if kind == 1.0:
+        for k in range(1, p + 1):
+            A[k, _LR] = rate if k == 1 else 0.0
+            A[k, _LRD] = 0.0
+            A[k, _LRDD] = 0.0
+    else:
+        s0, s1 = prm[REF_SIG0], prm[REF_SIG1]
+        x0 = (t0 - prm[REF_T0]) / s0
+        x1 = (t0 - prm[REF_T1]) / s1
+        A[0, _TH] = math.tanh(x0)
+        A[0, _TH + 1] = math.tanh(x1)
+        A[0, _SH] = _sech2(x0)
+        A[0, _SH + 1] = _sech2(x1)
+        for k in range(p):
+            m = k + 1
+            st0 = 0.0
+            st1 = 0.0
+            for i in range(k + 1):
+                st0 += A[i, _TH] * A[k - i, _SH]
+                st1 += A[i, _TH + 1] * A[k - i, _SH + 1]
+            A[m, _TH] = A[k, _SH] / (s0 * m)
+            A[m, _TH + 1] = A[k, _SH + 1] / (s1 * m)
+            A[m, _SH] = -2.0 * st0 / (s0 * m)
+            A[m, _SH + 1] = -2.0 * st1 / (s1 * m)
+            A[m, _LRD] = rate * 0.5 * (A[m, _TH] - A[m, _TH + 1])
+            A[m, _LRDD] = rate * (A[m, _SH] / (2.0 * s0) - A[m, _SH + 1] / (2.0 * s1))
+            A[m, _LR] = A[k, _LRD] / m
+    # q_ref = L_ref^2 (q_static L_ref + L_ref''), the feedforward's term with it
+    for k in range(p + 1):
+        s2 = 0.0
+        for i in range(k + 1):
+            s2 += A[i, _LR] * A[k - i, _LR]
+        A[k, _LR2] = s2
+    A[0, _QR] = reference_charge(lr, lrdd, qs, ff)
+    for k in range(1, p + 1):
+        sq = 0.0
+        for i in range(k + 1):
+            sq += A[i, _LR2] * (qs * A[k - i, _LR] + (A[k - i, _LRDD] if ff else 0.0))
+        A[k, _QR] = sq
+    if compensate:
+        # f(inv L_ref) with E_r = exp(-inv L_ref): E_r' = -inv L_ref' E_r
+        A[0, _ER] = math.exp(-inv * lr)
+        A[0, _FR] = screening_factor(inv * lr, yukawa)
+        for k in range(1, p + 1):
+            se = 0.0
+            for j in range(1, k + 1):
+                se += j * A[j, _LR] * A[k - j, _ER]
+            A[k, _ER] = -inv * se / k
+            if yukawa:
+                sf = 0.0
+                for i in range(k + 1):
+                    sf += A[i, _ER] * A[k - i, _LR]
+                A[k, _FR] = A[k, _ER] + inv * sf
+            else:
+                A[k, _FR] = A[k, _ER]
+    return True, lr, 0.0, 1.0
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def _perturbation_series(A, p, t0, prm):
+    """The inertially fixed perturbing accelerations of both craft in Hill axes
+    (:func:`~.equations._perturbations_hill`) as series about ``t0`` into the columns
+    :data:`_EP`.. (zeros when none is set): the axes turn with the orbit angle, cos and
+    sin of t0 + tau follow from C' = -S, S' = C."""
+    k1, k2 = PERTURB1, PERTURB2
+    a0, a1, a2 = prm[k1], prm[k1 + 1], prm[k1 + 2]
+    b0, b1, b2 = prm[k2], prm[k2 + 1], prm[k2 + 2]
+    for k in range(p + 1):
+        for c in range(6):
+            A[k, _EP + c] = 0.0
+    if (a0 == 0.0 and a1 == 0.0 and a2 == 0.0 and b0 == 0.0 and b1 == 0.0
+            and b2 == 0.0):
+        return
+    c = math.cos(t0)
+    s = math.sin(t0)
+    A[0, _EP + 2] = a2
+    A[0, _EP + 5] = b2
+    for k in range(p + 1):
+        A[k, _EP] = c * a0 + s * a1
+        A[k, _EP + 1] = -s * a0 + c * a1
+        A[k, _EP + 3] = c * b0 + s * b1
+        A[k, _EP + 4] = -s * b0 + c * b1
+        c, s = -s / (k + 1), c / (k + 1)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def jet_relative(X, A, p, prm, t0):
+    """Taylor coefficients 1..p of the relative equations without thrusters into ``X``,
+    about the time ``t0`` (tau); returns the charge limit's branch (1 or -1: the charge
+    is held at +-q_max; 0: it is not).
 
     ``X`` (p + 1, 12) holds the state in row 0 (``[rho1, rho1', rho2, rho2']``); row
     k receives the coefficient of tau^k. ``A`` (p + 1, :data:`NAUX`) receives the auxiliary
-    series. Parameters as in :func:`~.equations.rhs_relative_lanes`; in a plasma,
-    ``inv`` = L0 / lambda_d, ``yukawa`` the screening law, and ``fref`` the screening
-    factor at the reference that the controller divides its charge by (1 when it does
-    not compensate). The screening exp(-inv L) follows from E' = -inv L' E.
+    series. ``prm`` is the parameter vector (:mod:`~.layout`); in a plasma the
+    screening exp(-inv L) (inv = L0 / lambda_d) follows from E' = -inv L' E.
 
     The positions are one order ahead of the velocities (x_{k+1} = v_k / (k+1)), so
     L is known to order k+1 when the accelerations of order k are formed, and the
     range rate is L' = sum (j+1) L_{j+1} tau^j: no division by L for it.
 
-    These are the equations of :func:`~.equations.rhs_relative` (lean path: Eq. 4.48
-    in the Encke form, the charge law of Eq. 4.18) written as series: a change to the
-    physics there must be made here too. ``tests/test_taylor.py`` holds the first
-    coefficient equal to the right-hand side, and the order of the series against
-    the extended-precision reference.
+    The charge limit is a kink the series cannot see: the branch is decided at the
+    step's start from the unclipped Q (at the limit, within :data:`_AT_LIMIT`, from the
+    direction of its first nonzero coefficient), and on a clipped branch the charge is
+    the constant +-q_max. The unclipped Q stays in column :data:`_Q`, from which
+    :func:`integrate_run` ends the step where it crosses the limit.
+
+    These are the equations of :func:`~.equations.rhs_relative` (Eq. 4.48 in the Encke
+    form, the charge law of Eq. 4.18 and 6.9 about ``L_ref(t)``, the perturbations)
+    written as series: a change to the physics there must be made here too.
+    ``tests/test_taylor.py`` holds the first coefficient equal to the right-hand side,
+    and the order of the series against independent integrators.
     """
+    Rn, w1, w2 = prm[RN], prm[W1], prm[W2]
+    g1, g2 = prm[C1], prm[C2]
+    inv = prm[INV_DEBYE]
+    yukawa = prm[YUKAWA] != 0.0
+    qmax = prm[Q_MAX]
+    moving, lref, qref, fref = _reference_series(A, p, t0, prm)
+    divide = moving and inv != 0.0 and prm[COMPENSATE] != 0.0
+    _perturbation_series(A, p, t0, prm)
+    branch = 0.0
+    pending = False             # at the limit: the first moving coefficient decides
     for a in range(3):
         A[0, _R + a] = X[0, a] - X[0, 6 + a]
     rx, ry, rz = A[0, _R], A[0, _R + 1], A[0, _R + 2]
@@ -228,10 +387,49 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
             A[k, _CA + 1] = -ub
             A[k, _M] = mk
             A[k, _DM] = k * mk
-            # Q = q_ref - L_ref^2 (C1 (L - L_ref) + C2 L'), Eq. 4.18
+        # the commanded charge Q = q_ref - L_ref^2 (C1 (L - L_ref) + C2 (L' - L_ref')),
+        # Eq. 4.18 and 6.9, divided by the screening at L_ref when compensating
+        if moving:
+            if k == 0:
+                ge = g1 * (L0 - A[0, _LR]) + g2 * (A[1, _L] - A[0, _LRD])
+            else:
+                ge = g1 * (A[k, _L] - A[k, _LR]) + g2 * (m * A[m, _L] - A[k, _LRD])
+            A[k, _G] = ge
+            sn = 0.0
+            for i in range(k + 1):
+                sn += A[i, _LR2] * A[k - i, _G]
+            qk = A[k, _QR] - sn
+            if divide:
+                # a series division by f(L_ref): Q_k = (N_k - sum_{i>=1} f_i Q_{k-i}) / f_0
+                sd = 0.0
+                for i in range(1, k + 1):
+                    sd += A[i, _FR] * A[k - i, _Q]
+                qk = (qk - sd) / A[0, _FR]
+            A[k, _Q] = qk
+        elif k >= 1:
             A[k, _Q] = -lr2 * (g1 * A[k, _L] + g2 * (m * A[m, _L])) / fref
         else:
             A[0, _Q] = (qref - lr2 * (g1 * (L0 - lref) + g2 * A[1, _L])) / fref
+        qc = A[k, _Q]
+        if qmax > 0.0:
+            if k == 0:
+                # order 0 is clipped as the right-hand side clips it, on any branch
+                if abs(abs(qc) - qmax) <= _AT_LIMIT * qmax:
+                    pending = True
+                    branch = 1.0 if qc > 0.0 else -1.0
+                elif abs(qc) > qmax:
+                    branch = 1.0 if qc > 0.0 else -1.0
+                if abs(qc) > qmax:
+                    qc = qmax if qc > 0.0 else -qmax
+            else:
+                if pending and qc != 0.0:
+                    # held at the limit while Q moves outward, released if inward
+                    pending = False
+                    if (qc > 0.0) != (branch > 0.0):
+                        branch = 0.0
+                if branch != 0.0:
+                    qc = 0.0
+        A[k, _QC] = qc
         if inv != 0.0:
             # plasma: the force sees Q f(L / lambda_d), f = E or E (1 + inv L)
             if k == 0:
@@ -251,10 +449,10 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
                     A[k, _F] = A[k, _E]
             sg = 0.0
             for i in range(k + 1):
-                sg += A[i, _Q] * A[k - i, _F]
+                sg += A[i, _QC] * A[k - i, _F]
             A[k, _QF] = sg
         else:
-            A[k, _QF] = A[k, _Q]
+            A[k, _QF] = qc
         # s = Q L^-3, the Coulomb term s r and the gravity (1 - s^-3) rho of both craft
         sq = 0.0
         fx = 0.0
@@ -294,14 +492,17 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
         gbx += cb * X[0, 6]
         gby += cb * X[0, 7]
         gbz += cb * X[0, 8]
-        # rho'' = 2 e_z x rho' (in plane) + rho (in plane) + g + w s r; the in-plane
+        # rho'' = 2 e_z x rho' (in plane) + rho (in plane) + g + w s r + e; the in-plane
         # -rho of the gravity difference cancels the centrifugal +rho exactly
-        X[m, 3] = (2.0 * X[k, 4] + Rn * ca + gax + w1 * fx) * ik
-        X[m, 4] = (-2.0 * X[k, 3] + gay + w1 * fy) * ik
-        X[m, 5] = (gaz - X[k, 2] + w1 * fz) * ik
-        X[m, 9] = (2.0 * X[k, 10] + Rn * cb + gbx - w2 * fx) * ik
-        X[m, 10] = (-2.0 * X[k, 9] + gby - w2 * fy) * ik
-        X[m, 11] = (gbz - X[k, 8] - w2 * fz) * ik
+        X[m, 3] = (2.0 * X[k, 4] + Rn * ca + gax + w1 * fx + A[k, _EP]) * ik
+        X[m, 4] = (-2.0 * X[k, 3] + gay + w1 * fy + A[k, _EP + 1]) * ik
+        X[m, 5] = (gaz - X[k, 2] + w1 * fz + A[k, _EP + 2]) * ik
+        X[m, 9] = (2.0 * X[k, 10] + Rn * cb + gbx - w2 * fx + A[k, _EP + 3]) * ik
+        X[m, 10] = (-2.0 * X[k, 9] + gby - w2 * fy + A[k, _EP + 4]) * ik
+        X[m, 11] = (gbz - X[k, 8] - w2 * fz + A[k, _EP + 5]) * ik
+    if pending:                 # Q stands still at the limit: as order 0 was clipped
+        branch = branch if abs(A[0, _Q]) > qmax else 0.0
+    return branch
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -319,33 +520,29 @@ def jet_linear(X, p, a):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
-def _jet(model, X, A, p, prm):
-    """Coefficients 1..p of ``model`` about the state in row 0 of ``X``."""
+def _jet(model, X, A, p, prm, t):
+    """Coefficients 1..p of ``model`` about the state in row 0 of ``X`` at time ``t``;
+    returns the charge limit's branch (:func:`jet_relative`; 0 for the linear model)."""
     if model == RELATIVE:
-        inv = prm[INV_DEBYE]
-        yukawa = prm[YUKAWA] != 0.0
-        fref = 1.0
-        if inv != 0.0 and prm[COMPENSATE] != 0.0:
-            fref = screening_factor(prm[L_REF] * inv, yukawa)
-        jet_relative(X, A, p, prm[RN], prm[W1], prm[W2], prm[Q_REF], prm[C1], prm[C2],
-                     prm[L_REF], inv, yukawa, fref)
-    else:
-        jet_linear(X, p, prm)
+        return jet_relative(X, A, p, prm, t)
+    jet_linear(X, p, prm)
+    return 0.0
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
 def propagate_fixed(model, y0, prm, p, h, steps):
     """The state after ``steps`` steps of fixed size ``h`` with the series of order
     ``p``: the method without its step rule, for measuring its order of convergence
-    (the same coefficients and polynomial evaluation as :func:`integrate_run`)."""
+    (the same coefficients and polynomial evaluation as :func:`integrate_run`), from
+    t = 0 and without its events (ramp corners, the charge limit)."""
     n = y0.size
     X = np.zeros((p + 1, n))
     A = np.zeros((p + 1, NAUX))
     y = np.empty(n)
     for i in range(n):
         X[0, i] = y0[i]
-    for _ in range(steps):
-        _jet(model, X, A, p, prm)
+    for s in range(steps):
+        _jet(model, X, A, p, prm, s * h)
         _horner(X, p, n, h, y)
         for i in range(n):
             X[0, i] = y[i]
@@ -395,6 +592,75 @@ def _sample_block(X, p, n, T, B, acc, out, row):
             out[row + j, i] = acc[i * _BLOCK + j]
 
 
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _ramp_corner(prm, t, t_new):
+    """The first corner of a ramp reference inside (t, t_new), else ``t_new``: a step
+    ends there, as the series of one side does not hold on the other."""
+    if prm[REF_KIND] == 1.0:
+        if t < prm[REF_T0] < t_new:
+            return prm[REF_T0]
+        if t < prm[REF_T1] < t_new:
+            return prm[REF_T1]
+    return t_new
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _limit_gap(A, p, tau, branch, qmax):
+    """How far the unclipped charge (column :data:`_Q`, known to order p - 1) at ``tau``
+    is from leaving its branch: q_max - |Q| on the unclipped one, +-Q - q_max on a
+    clipped one (< 0: left)."""
+    q = A[p - 1, _Q]
+    for k in range(p - 2, -1, -1):
+        q = q * tau + A[k, _Q]
+    if branch == 0.0:
+        return qmax - abs(q)
+    return branch * q - qmax
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _charge_radius(A, p, qmax):
+    """The radius of convergence of the unclipped charge's series (to order p - 1, the
+    rule of the state's on its last two coefficients, scale max(|Q_0|, q_max)).
+
+    The branch is read from this polynomial, so a step must not outrun it: on a clipped
+    branch the state does not see the reference that moves Q (a smooth profile's
+    transition), and its own radius would stride past the release unseen.
+    """
+    s = max(abs(A[0, _Q]), qmax)
+    return min((s / abs(A[p - 2, _Q])) ** (1.0 / (p - 2)),
+               (s / abs(A[p - 1, _Q])) ** (1.0 / (p - 1)))
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def _limit_crossing(A, p, h, branch, qmax):
+    """The step, shortened to the first time in (0, h] the unclipped charge crosses the
+    limit (onto or off a clipped branch), or ``h``.
+
+    Excluded at once where |Q(tau) - Q_0| <= sum_k |Q_k| tau^k leaves the limit out of
+    reach over the step; else the gap (:func:`_limit_gap`) is checked at :data:`_LIMIT_GRID` points of
+    the step and the first crossing bisected, as a contact is.
+    """
+    b = 0.0
+    for k in range(p - 1, 0, -1):
+        b = (b + abs(A[k, _Q])) * h
+    q0 = A[0, _Q]
+    if (abs(q0) + b < qmax) if branch == 0.0 else (branch * q0 - b > qmax):
+        return h
+    lo = 0.0
+    for j in range(1, _LIMIT_GRID + 1):
+        hi = h * j / _LIMIT_GRID
+        if _limit_gap(A, p, hi, branch, qmax) < 0.0:
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if _limit_gap(A, p, mid, branch, qmax) < 0.0:
+                    hi = mid
+                else:
+                    lo = mid
+            return hi
+        lo = hi
+    return h
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
 def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     """Integrate one run of ``model`` by Taylor series, sampling at ``t_eval``.
@@ -402,6 +668,10 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     Arguments as one run of :func:`coulomb_tether.dynamics.engine.integrate_batch`:
     ``y0`` (n,), ``prm`` the parameter vector, ``contact`` the collision distance
     (0: none), ``out`` (len(t_eval), n); rows after a stop are left untouched.
+
+    Two events end a step early, so that no series is used across a kink: a ramp
+    reference's corners (:func:`_ramp_corner`) and a crossing of the charge limit
+    (:func:`_limit_crossing`); the next step starts there on the other branch.
 
     Returns
     -------
@@ -439,7 +709,7 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     while t < t_end:
         if steps >= max_steps:
             return 4, t, steps
-        _jet(model, X, A, p, prm)
+        branch = _jet(model, X, A, p, prm, t)
         n0 = 0.0
         n1 = 0.0
         n2 = 0.0
@@ -450,6 +720,8 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
         scale = max(n0, floor)
         # (a zero coefficient gives an infinite radius: the series is the solution)
         h = min((scale / n1) ** e1, (scale / n2) ** e2) * shrink
+        if model == RELATIVE and prm[Q_MAX] > 0.0:
+            h = min(h, _charge_radius(A, p, prm[Q_MAX]) * shrink)
         if not (h > 0.0):                    # NaN: non-finite coefficients
             return 2, t, steps
         if h < 10.0 * np.abs(np.nextafter(t, np.inf) - t):
@@ -457,6 +729,15 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
         last = h >= t_end - t
         if last:
             h = t_end - t
+        t_new = t_end if last else t + h
+        if model == RELATIVE:
+            corner = _ramp_corner(prm, t, t_new)
+            if corner < t_new:
+                t_new, h = corner, corner - t
+            if prm[Q_MAX] > 0.0:
+                hc = _limit_crossing(A, p, h, branch, prm[Q_MAX])
+                if hc < h:
+                    t_new, h = t + hc, hc
         _horner(X, p, n, h, y)
         finite = True
         for i in range(n):
@@ -465,7 +746,6 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
         if not finite:
             return 2, t, steps
         steps += 1
-        t_new = t_end if last else t + h
         t_lim = t_new
         hit = collisions and distance(y[0], y[1], y[2], y[6], y[7], y[8]) < contact
         if hit:
