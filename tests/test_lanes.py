@@ -7,7 +7,7 @@ the vectorised charge-only path and on the general path (thrusters, perturbation
 plasma, the inertial and the linear models), and when some lanes stop early and take
 the next run.
 
-Charge-only runs and the linear model go to the Taylor series by the engine's rule
+Runs without thrusters and the linear model go to the Taylor series by the engine's rule
 (:func:`~coulomb_tether.dynamics.engine.uses_series`), one run at a time; ``method =
 "pair"`` sends them to the Runge-Kutta lanes instead (the stepper the rule uses for
 every other run), so both engines are held to the same properties.
@@ -83,7 +83,9 @@ def _nonlinear_case(name, overrides=None, dynamics="relative"):
     ("radial-regulation", None, "relative", True, True),
     ("radial-regulation", None, "inertial", False, False),
     ("radial-regulation", {"plasma.debye_length": 40.0}, "relative", False, True),
-    ("radial-regulation", {"control.q_max": 2e-6}, "relative", False, False),
+    ("radial-regulation", {"control.q_max": 2e-6}, "relative", False, True),
+    ("radial-expand-smooth", {"reference.L1": 15.0, "control.q_max": 2.5e-6}, "relative",
+     False, True),
     ("along-track-srp", None, "relative", False, False),
     ("orbit-normal-regulation", None, "relative", False, False),
 ])
@@ -99,14 +101,19 @@ def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, v
 
 
 def test_a_mixed_batch_gives_each_run_its_own_engine_and_bits():
-    """Charge-only runs (series) and runs with a charge limit (pair) in one batch."""
-    problem, Y0, P = _nonlinear_case("radial-regulation")
-    limited = build(load_scenario("radial-regulation").replace(
-        {"simulation.duration": 20000.0, "simulation.samples": 57,
-         "control.q_max": 2e-6}))
-    P[1::3] = limited.p
+    """Series runs of every kind (charge only, a charge limit, a smooth profile that
+    saturates it, perturbations) and runs with thrusters (the pair) in one batch."""
+    srp = load_scenario("along-track-srp").to_dict()["srp"]
+    cases = [("radial-regulation", None), ("radial-regulation", {"control.q_max": 2e-6}),
+             ("radial-expand-smooth", {"reference.L1": 15.0, "control.q_max": 2.5e-6}),
+             ("radial-regulation", {"srp." + k: v for k, v in srp.items()}),
+             ("along-track-srp", None)]
+    problem, Y0, P = _nonlinear_case(*cases[0])
+    for c, case in enumerate(cases[1:], 1):
+        _, Yc, Pc = _nonlinear_case(*case)
+        Y0[c::len(cases)], P[c::len(cases)] = Yc[c::len(cases)], Pc[c::len(cases)]
     kinds = [bool(engine.uses_series(0, P[k], problem.rtol)) for k in range(RUNS)]
-    assert kinds == [k % 3 != 1 for k in range(RUNS)]
+    assert kinds == [k % len(cases) != 4 for k in range(RUNS)]
     _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,
                                np.zeros(RUNS))
 

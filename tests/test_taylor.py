@@ -15,12 +15,19 @@ import pytest
 from scipy.linalg import expm
 
 from coulomb_tether import load_scenario
+from coulomb_tether.control import commanded_charge
 from coulomb_tether.dynamics import engine, taylor
 from coulomb_tether.dynamics.equations import MODELS, linear_params, rhs_relative
+from coulomb_tether.dynamics.layout import Q_MAX, REF_KIND, REF_SIG0, REF_SIG1, REF_T0, REF_T1
 from coulomb_tether.dynamics.problem import build, initial_offsets
+from coulomb_tether.dynamics.propagate import propagate
 from coulomb_tether.dynamics.reference import propagate_reference
 from coulomb_tether.simulation import observe_nonlinear
 
+
+#: the differential solar radiation pressure of along-track-srp, on the radial tether
+#: (no thrusters): the perturbed runs of the series
+SRP = {"srp." + k: v for k, v in load_scenario("along-track-srp").to_dict()["srp"].items()}
 
 PLASMAS = [{}, {"plasma.debye_length": 40.0},
            {"plasma.debye_length": 60.0, "plasma.screening": "yukawa"},
@@ -89,7 +96,7 @@ def test_first_coefficient_is_the_right_hand_side(plasma):
         rhs_relative(0.0, y0, w1.p, f)
         X = np.zeros((3, 12))
         X[0] = y0
-        taylor._jet(MODELS["relative"], X, np.zeros((3, taylor.NAUX)), 2, w1.p)
+        taylor._jet(MODELS["relative"], X, np.zeros((3, taylor.NAUX)), 2, w1.p, 0.0)
         np.testing.assert_allclose(X[1], f, rtol=1e-13, atol=1e-15 * np.abs(f).max())
 
 
@@ -170,10 +177,14 @@ def test_the_rule_sends_only_smooth_covered_runs_to_the_series():
                        "plasma.compensate": False}):
         p = build(load_scenario("radial-regulation").replace(overrides)).p
         assert engine.uses_series(relative, p, 5e-12), overrides
+    # without thrusters: reference profiles, the charge limit, perturbations
     for name, overrides in (("radial-regulation", {"control.q_max": 2e-6}),
-                            ("radial-expand", {}), ("along-track-srp", {}),
-                            ("orbit-normal-regulation", {})):
+                            ("radial-expand", {}), ("radial-expand-smooth", {}),
+                            ("radial-regulation", SRP)):
         p = build(load_scenario(name).replace(overrides)).p
+        assert engine.uses_series(relative, p, 5e-12), name
+    for name in ("along-track-srp", "orbit-normal-regulation"):    # thrust laws
+        p = build(load_scenario(name)).p
         assert not engine.uses_series(relative, p, 5e-12), name
 
 
@@ -269,3 +280,173 @@ def test_edge_cases_match_the_pair(w1):
     taylor.integrate_run(MODELS["relative"], w1.y0, w1.p, tau, w1.rtol, w1.atol, 0.0, 10,
                          out)
     assert np.array_equal(out[1], out[2]) and np.isnan(out[3]).all()
+
+
+#: runs beyond charge control about a constant reference (scenario, overrides): the
+#: perturbations, reference profiles (with and without feedforward, in a compensated
+#: plasma) and the charge limit
+GENERAL = {
+    "perturbed": ("radial-regulation", SRP),
+    "ramp": ("radial-expand", {}),
+    "ramp, compensated plasma": ("radial-expand", {"plasma.debye_length": 40.0}),
+    "smooth": ("radial-expand-smooth", {}),
+    "smooth, no feedforward": ("radial-expand-smooth", {"reference.feedforward": False}),
+    "smooth, compensated Yukawa plasma": ("radial-expand-smooth", {
+        "plasma.debye_length": 60.0, "plasma.screening": "yukawa"}),
+    # the first transition asks for L''_ref L_ref^2 = -16 Q0 beyond q_max^2 = 9.0 Q0
+    "smooth contraction, saturating": ("radial-expand-smooth", {
+        "reference.L1": 15.0, "control.q_max": 2.5e-6}),
+    "smooth contraction, saturating, plasma": ("radial-expand-smooth", {
+        "reference.L1": 15.0, "control.q_max": 2.5e-6, "plasma.debye_length": 40.0}),
+}
+
+
+def _general(case, **more):
+    name, overrides = GENERAL[case]
+    return build(load_scenario(name).replace({**overrides, **more}))
+
+
+def _charge(t, y, p):
+    r, v = y[0:3] - y[6:9], y[3:6] - y[9:12]
+    L = np.sqrt(r @ r)
+    return commanded_charge(t, L, (r @ v) / L, p)
+
+
+@pytest.mark.parametrize("case", GENERAL)
+def test_first_coefficient_is_the_right_hand_side_beyond_charge_only(case):
+    """At random states and times, a third of them inside each transition of a smooth
+    profile; with the charge limit on both branches, and the branch the jet takes is
+    the one the right-hand side clips on."""
+    problem = _general(case)
+    p = problem.p
+    rng = np.random.default_rng(4)
+    times = np.concatenate([rng.uniform(0.0, problem.tau[-1], 10),
+                            p[REF_T0] + p[REF_SIG0] * rng.uniform(-3, 3, 10),
+                            p[REF_T1] + p[REF_SIG1] * rng.uniform(-3, 3, 10)])
+    branches = set()
+    for t in times:
+        y0 = problem.y0 + rng.normal(scale=0.05, size=12)
+        f = np.empty(12)
+        rhs_relative(t, y0, p, f)
+        X = np.zeros((3, 12))
+        X[0] = y0
+        branch = taylor._jet(MODELS["relative"], X, np.zeros((3, taylor.NAUX)), 2, p, t)
+        # (the terms of rho'' cancel to 1e-14 of the largest: measured 9.2e-15)
+        np.testing.assert_allclose(X[1], f, rtol=1e-13, atol=2e-14 * np.abs(f).max())
+        Q, saturated = _charge(t, y0, p)
+        assert (branch != 0.0) == saturated and branch in (0.0, np.sign(Q)), (t, Q)
+        branches.add(branch)
+    if "saturating" in case:
+        assert branches == {0.0, -1.0}
+
+
+def _pair_state(problem, T, rtol):
+    out = np.empty((2, 12))
+    status = engine._integrate_any(MODELS["relative"], problem.y0, problem.p,
+                                   np.array([0.0, T]), rtol, 1e-2 * rtol, 0.0, 10**7, out)
+    assert status[0] == 0
+    return out[-1]
+
+
+@pytest.mark.parametrize("case, p, runs", [
+    ("perturbed", 4, (12, 24, 48)), ("perturbed", 5, (12, 24, 48)),
+    ("smooth", 4, (96, 192, 384)), ("smooth", 5, (96, 192, 384))])
+def test_order_of_convergence_beyond_charge_only(case, p, runs):
+    """Perturbed and about a smooth profile (transitions widened to sigma = 1500 and 2500
+    s, 0.11 and 0.18 tau, so that the fixed steps resolve the first, centred at 1.75 tau).
+    The extended-precision reference covers neither: Verner's pair at rtol 1e-14 stands
+    in, its own error (its distance from the pair at 1e-13, 1.8e-15) far below the
+    errors measured (down to 2.6e-13). Measured orders 4.03, 4.03; 5.10, 5.07 perturbed,
+    3.99, 4.00; 4.96, 4.98 smooth."""
+    if case == "smooth":
+        problem = build(load_scenario("radial-expand-smooth").replace(
+            {"reference.sigma": [1500.0, 2500.0]}, remove=["control.q_max"]))
+    else:
+        problem = _general(case)
+    T = 3.0
+    ref = _pair_state(problem, T, 1e-14)
+    ref_error = np.abs(ref - _pair_state(problem, T, 1e-13)).max()
+    errors = []
+    for steps in runs:
+        y = taylor.propagate_fixed(MODELS["relative"], problem.y0, problem.p, p,
+                                   T / steps, steps)
+        errors.append(np.abs(y - ref).max())
+    assert min(errors) > 100 * ref_error, (errors, ref_error)
+    assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
+
+
+#: the series (default tolerance) against the pair at rtol 1e-13, each restarted at
+#: the profile's breaks by propagate: the largest difference in the state (units of
+#: L0, L0 per tau) over the scenario's 3 days
+AGREEMENT = {"perturbed": 1e-12,                           # measured 2.0e-13
+             "ramp": 2e-13,                                # 6.5e-15
+             "ramp, compensated plasma": 5e-13,            # 2.4e-14
+             "smooth": 5e-13,                              # 3.3e-14
+             "smooth, no feedforward": 5e-13,              # 5.2e-14
+             "smooth, compensated Yukawa plasma": 5e-13,   # 3.3e-14
+             "smooth contraction, saturating": 5e-13,      # 1.1e-14 (default pair: 6.2e-11)
+             "smooth contraction, saturating, plasma": 5e-13}   # 1.8e-14
+
+
+@pytest.mark.parametrize("case", GENERAL)
+def test_the_series_agrees_with_the_pair_beyond_charge_only(case, monkeypatch):
+    problem = _general(case)
+    assert engine.uses_series(MODELS["relative"], problem.p, problem.rtol)
+    series = propagate(problem)
+    across = np.empty_like(series)
+    if problem.p[REF_KIND] == 1.0:
+        # the series alone, over the ramp's corners without a restart: its steps end there
+        status, _, _ = taylor.integrate_run(MODELS["relative"], problem.y0, problem.p,
+                                            problem.tau, problem.rtol, problem.atol, 0.0,
+                                            10**7, across)
+        assert status == 0
+    monkeypatch.setattr(engine, "integrate", engine._integrate_any)
+    pair = propagate(problem, rtol=1e-13, atol=1e-15)
+    error = np.abs(series - pair).max()
+    assert error < AGREEMENT[case], error
+    if problem.p[REF_KIND] == 1.0:
+        assert np.abs(across - pair).max() < AGREEMENT[case]
+
+
+def test_the_series_switches_where_the_pairs_charge_saturates():
+    """The smooth contraction's first transition drives the charge into its limit and
+    out again: the series ends a step at each crossing of its unclipped charge; the
+    pair (rtol 1e-13, no events: it clips pointwise) crosses at the same times, found
+    on its dense samples; the trajectories agree."""
+    problem = _general("smooth contraction, saturating", **{
+        "simulation.duration": 480.0, "simulation.samples": 48001})
+    p = problem.p
+    qmax = p[Q_MAX]
+    model = MODELS["relative"]
+    # the series' step ends (one step more per call) and its state there
+    switches = []
+    out = np.empty((2, 12))
+    for k in range(1, 1000):
+        status, t_stop, _ = taylor.integrate_run(model, problem.y0, p, problem.tau[[0, -1]],
+                                                 problem.rtol, problem.atol, 0.0, k, out)
+        if status == 0:
+            break
+        taylor.integrate_run(model, problem.y0, p, np.array([0.0, t_stop]), problem.rtol,
+                             problem.atol, 0.0, k, out)
+        if abs(abs(_charge(t_stop, out[-1], _unlimited(p))[0]) - qmax) < 1e-9 * qmax:
+            switches.append(t_stop)
+    series = np.empty((problem.tau.size, 12))
+    taylor.integrate_run(model, problem.y0, p, problem.tau, problem.rtol, problem.atol, 0.0,
+                         10**7, series)
+    pair = np.empty_like(series)
+    engine._integrate_any(model, problem.y0, p, problem.tau, 1e-13, 1e-15, 0.0, 10**7, pair)
+    gap = np.array([abs(_charge(t, y, _unlimited(p))[0]) - qmax
+                    for t, y in zip(problem.tau, pair)])
+    k = np.flatnonzero(np.diff(np.sign(gap)))
+    crossings = problem.tau[k] - gap[k] * (problem.tau[k + 1] - problem.tau[k]) / (
+        gap[k + 1] - gap[k])
+    assert len(crossings) == 2 and len(switches) == 2      # into the limit and out
+    # measured 3.4e-11 and 1.2e-11 tau (0.5 and 0.2 microseconds), 1.8e-15 in the state
+    assert np.abs(np.array(switches) - crossings).max() < 1e-10, (switches, crossings)
+    assert np.abs(series - pair).max() < 1e-13
+
+
+def _unlimited(p):
+    q = p.copy()
+    q[Q_MAX] = 0.0
+    return q
