@@ -97,22 +97,26 @@ def error(channel, value, ref):
 #: tolerance per case, formulation and channel (order of :func:`channels`): 20x the
 #: agreement measured, rounded up to 1, 2 or 5 (so 20-50x), and at least 10x the
 #: independent model's own change (cm_offset: its own change, ~1e-13 m, sets it). The
+#: radial rows of the relative form were measured again when the Taylor series took
+#: them over from Verner's pair (L, dL, the angles and Q 2-40x closer, e.g. the limited
+#: contraction's dL 3.0e-12 -> 1.2e-13 m; cm_offset 1.6e-13 -> 5.1e-13 m and 3.5e-14 ->
+#: 1.3e-13 m on the ramps, at the independent model's own change, kept). The
 #: profile channels are two closed forms (rounding: measured <= 2.1e-16 for L_ref, 0
 #: for the rate; held to 5e-15 and 1e-15); saturated, and radial-expand-smooth's theta
 #: (never excited: both exactly 0), must agree exactly. The inertial smooth
 #: expansion's row is that of the inertial ramp (what the physics allows), see KNOWN.
 _TOLERANCES = """
-radial-expand            relative 2e-12 1e-10 5e-15 1e-15 2e-12 1e-12 1e-11 1e-11 1e-11 5e-12     0
+radial-expand            relative 5e-13 2e-11 5e-15 1e-15 2e-13 1e-13 5e-13 5e-13 5e-13 5e-12     0
 radial-expand            inertial 5e-08 1e-06 5e-15 1e-15 2e-08 5e-09 1e-07 1e-07 1e-07     0
-radial-contract          relative 2e-12 5e-11 5e-15 1e-15 5e-12 1e-12 2e-12 2e-12 2e-12 1e-12     0
+radial-contract          relative 1e-12 2e-11 5e-15 1e-15 5e-13 5e-13 2e-12 2e-12 2e-12 1e-12     0
 radial-contract          inertial 1e-07 2e-06 5e-15 1e-15 5e-08 2e-08 1e-07 1e-07 1e-07     0
-radial-expand-smooth     relative 5e-13 2e-11 5e-15 1e-15 5e-13     0 1e-12 1e-12 1e-12 1e-11     0
+radial-expand-smooth     relative 5e-13 2e-11 5e-15 1e-15 5e-13     0 1e-12 1e-12 1e-12 5e-12     0
 radial-expand-smooth     inertial 5e-08 1e-06 5e-15 1e-15 2e-08     0 1e-07 1e-07 1e-07     0
 along-track-contract     relative 1e-12 2e-11 5e-15 1e-15 1e-12 2e-14 2e-11 2e-11 2e-11 5e-12 1e-12 5e-12     0
 along-track-contract     inertial 2e-07 2e-06 5e-15 1e-15 2e-07 2e-09 2e-06 2e-06 2e-06 1e-06 5e-08     0
 orbit-normal-expand      relative 5e-12 1e-10 5e-15 1e-15 2e-13 2e-13 2e-11 2e-11 2e-11 2e-12 2e-11 2e-14     0
 orbit-normal-expand      inertial 5e-09 2e-07 5e-15 1e-15 1e-07 5e-08 5e-09 5e-09 5e-09 2e-06 2e-06     0
-radial-contract-limited  relative 5e-12 1e-10 5e-15 1e-15 5e-12 2e-12 1e-11 1e-11 1e-11 5e-12     0
+radial-contract-limited  relative 2e-13 5e-12 5e-15 1e-15 2e-13 5e-13 5e-13 5e-13 5e-13 5e-12     0
 radial-contract-limited  inertial 2e-07 5e-06 5e-15 1e-15 2e-07 5e-08 1e-06 1e-06 1e-06     0
 """
 
