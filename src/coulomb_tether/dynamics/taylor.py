@@ -36,7 +36,9 @@ profile's tanh transitions have their own recurrences) and the orbit angle that 
 the perturbations into Hill axes. Two kinks a series does not see end a step: a ramp's
 corners, and a crossing of the charge limit, found on the polynomial of the unclipped
 charge and bisected as a contact is; on a clipped branch the charge is the constant
-+-q_max. The thrust laws stay on the Runge-Kutta engine (:mod:`.engine`, whose
++-q_max, and with a limit set the step also stays inside the unclipped charge's own
+radius of convergence (a clipped state does not see the reference moving Q). The
+thrust laws stay on the Runge-Kutta engine (:mod:`.engine`, whose
 :func:`~.engine.integrate_batch` dispatches).
 
 Status codes are the engine's (:data:`coulomb_tether.dynamics.engine.STATUS`).
@@ -637,8 +639,9 @@ def _limit_crossing(A, p, h, branch, qmax):
     limit (onto or off a clipped branch), or ``h``.
 
     Excluded at once where |Q(tau) - Q_0| <= sum_k |Q_k| tau^k leaves the limit out of
-    reach over the step; else the gap (:func:`_limit_gap`) is checked at :data:`_LIMIT_GRID` points of
-    the step and the first crossing bisected, as a contact is.
+    reach over the step; else the gap (:func:`_limit_gap`) is checked at
+    :data:`_LIMIT_GRID` points of the step and the first crossing bisected, as a
+    contact is.
     """
     b = 0.0
     for k in range(p - 1, 0, -1):
