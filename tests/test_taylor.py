@@ -15,12 +15,16 @@ import pytest
 from scipy.linalg import expm
 
 from coulomb_tether import load_scenario
-from coulomb_tether.control import commanded_charge
+from coulomb_tether.control import commanded_charge, reference_charge
 from coulomb_tether.dynamics import engine, taylor
 from coulomb_tether.dynamics.equations import MODELS, linear_params, rhs_relative
-from coulomb_tether.dynamics.layout import Q_MAX, REF_KIND, REF_SIG0, REF_SIG1, REF_T0, REF_T1
+from coulomb_tether.dynamics import linear
+from coulomb_tether.dynamics.layout import (PERTURB1, PERTURB2, Q_MAX, REF_KIND, REF_SIG0,
+                                            REF_SIG1, REF_T0, REF_T1)
+from coulomb_tether.dynamics.ltv import ltv_inputs, ltv_params, rhs_ltv
 from coulomb_tether.dynamics.problem import build, initial_offsets
 from coulomb_tether.dynamics.propagate import propagate
+from coulomb_tether.profiles import reference_state
 from coulomb_tether.dynamics.reference import propagate_reference
 from coulomb_tether.simulation import observe_nonlinear
 
@@ -170,7 +174,8 @@ def test_the_rule_sends_only_smooth_covered_runs_to_the_series():
     assert not engine.uses_series(relative, charge_only, 2 * taylor.RTOL_MAX)
     assert not engine.uses_series(MODELS["inertial"], charge_only, 5e-12)
     assert engine.uses_series(linear, linear_params(np.eye(3)), 5e-12)
-    assert not engine.uses_series(MODELS["ltv"], charge_only, 5e-12)
+    assert engine.uses_series(MODELS["ltv"], charge_only, 5e-12)     # thrusters included
+    assert not engine.uses_series(MODELS["ltv"], charge_only, 2 * taylor.RTOL_MAX)
     assert taylor.RTOL_MAX == 1e-8                      # as README.md says
     for overrides in ({"plasma.debye_length": 40.0},
                       {"plasma.debye_length": 40.0, "plasma.screening": "yukawa",
@@ -450,3 +455,187 @@ def _unlimited(p):
     q = p.copy()
     q[Q_MAX] = 0.0
     return q
+
+
+#: the linear model about a moving reference (model 3), by the series: the built-in
+#: reconfigurations with a linear model, the charge limit, feedforward, a compensated
+#: plasma, the rotating SRP disturbance; (scenario, overrides)
+LTV = {
+    "ramp": ("radial-expand", {}),
+    "smooth": ("radial-expand-smooth", {}),                    # with feedforward
+    "smooth, no feedforward": ("radial-expand-smooth", {"reference.feedforward": False}),
+    "along-track ramp": ("along-track-expand", {}),
+    "orbit-normal ramp": ("orbit-normal-expand", {}),
+    "smooth, compensated Yukawa plasma": ("radial-expand-smooth", {
+        "plasma.debye_length": 60.0, "plasma.screening": "yukawa"}),
+    "smooth contraction, saturating": ("radial-expand-smooth", {
+        "reference.L1": 15.0, "control.q_max": 2.5e-6}),
+    "ramp, SRP": ("radial-expand", SRP),
+    "constant, limited": ("radial-regulation", {"control.q_max": 1.5e-6}),
+}
+
+
+def _ltv(case, **more):
+    """``(problem, p of rhs_ltv, x0)``: the run as the simulation starts it (the SRP
+    disturbance as :func:`~coulomb_tether.simulation.linear_run` passes it)."""
+    name, overrides = LTV[case]
+    scn = load_scenario(name).replace({**overrides, **more})
+    problem = build(scn)
+    a1, a2 = problem.p[PERTURB1:PERTURB1 + 3], problem.p[PERTURB2:PERTURB2 + 3]
+    da = (a1 - a2) * problem.l0 if (np.any(a1) or np.any(a2)) else None
+    x0 = linear.initial_state(problem, scn.to_dict()["initial"])
+    return problem, ltv_params(problem, da), x0, da
+
+
+def _jet_ltv(prm, x, t, order=2):
+    X = np.zeros((order + 1, 6))
+    X[0] = x
+    A = np.zeros((order + 1, taylor.naux(MODELS["ltv"], prm)))
+    branch = taylor._jet(MODELS["ltv"], X, A, order, prm, t)
+    return X, branch
+
+
+@pytest.mark.parametrize("case", LTV)
+def test_ltv_first_coefficient_is_the_right_hand_side(case):
+    """At random states (offsets of 0.3 m and 0.3 rad, and their rates) and times, a
+    third inside each transition of a smooth profile; the branch the jet takes is the
+    one the input law clips on, and both occur where the charge is limited."""
+    problem, prm, _, _ = _ltv(case)
+    p = problem.p
+    rng = np.random.default_rng(5)
+    times = rng.uniform(0.0, problem.tau[-1], 30)
+    if p[REF_KIND] == 2.0:
+        times[10:20] = p[REF_T0] + p[REF_SIG0] * rng.uniform(-3, 3, 10)
+        times[20:] = p[REF_T1] + p[REF_SIG1] * rng.uniform(-3, 3, 10)
+    u = np.empty(len(problem.config.inputs))
+    branches = set()
+    worst = 0.0
+    for t in times:
+        x = rng.normal(scale=0.3, size=6)
+        f = np.empty(6)
+        rhs_ltv(t, x, prm, f)
+        X, branch = _jet_ltv(prm, x, t)
+        # the right-hand side forms the charge input as a difference of the reference
+        # charge's input, (Q f - q_ref) l0 / L_ref^2: its rounding is of that size
+        lr, _, lrdd = reference_state(t, p)
+        big = abs(reference_charge(lr, lrdd, p[3], p[25] != 0.0)) * problem.l0 / lr**2
+        scale = max(np.abs(f).max(), big)
+        worst = max(worst, np.abs(X[1] - f).max() / scale)
+        Q, saturated = ltv_inputs(t, x, prm, u)
+        assert (branch != 0.0) == saturated and branch in (0.0, np.sign(Q)), (t, Q)
+        branches.add(branch)
+    assert worst < 2e-14, worst       # measured <= 5.1e-15 (along-track), 2.4e-15 limited
+    if (p[Q_MAX] != 0.0 and "smooth" not in case) or "saturating" in case:
+        assert len(branches) == 2, branches
+
+
+@pytest.mark.parametrize("p, runs", [(4, (96, 192, 384)), (5, (96, 192, 384))])
+def test_ltv_order_of_convergence_about_a_smooth_profile(p, runs):
+    """Fixed steps against Verner's pair at rtol 1e-14 (its distance from the pair at
+    1e-13 stands for its own error), the transitions widened as in
+    :func:`test_order_of_convergence_beyond_charge_only`, from an offset state."""
+    problem, prm, _, _ = _ltv("smooth", **{"reference.sigma": [1500.0, 2500.0]})
+    x0 = np.array([0.05, 0.01, 0.3, -0.02, 0.02, 0.01])
+    T = 3.0
+
+    def pair(rtol):
+        out = np.empty((2, 6))
+        status = engine._integrate_any(MODELS["ltv"], x0, prm, np.array([0.0, T]), rtol,
+                                       1e-2 * rtol, 0.0, 10**7, out)
+        assert status[0] == 0
+        return out[-1]
+
+    ref = pair(1e-14)
+    ref_error = np.abs(ref - pair(1e-13)).max()
+    errors = []
+    for steps in runs:
+        y = taylor.propagate_fixed(MODELS["ltv"], x0, prm, p, T / steps, steps)
+        errors.append(np.abs(y - ref).max())
+    assert min(errors) > 100 * ref_error, (errors, ref_error)
+    assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
+
+
+#: the linear model about the reference by the series (default tolerance) against
+#: Verner's pair at rtol 1e-13, both through propagate_time_varying (restarts at the
+#: profile's breaks): the largest difference in the state (m, rad, per tau) over the
+#: scenario's 3 days. The pair at the default tolerance, for scale: 1.9e-12 (ramp),
+#: 3.6e-13 (smooth), 8.4e-13, 1.7e-12, 1.6e-13, 3.7e-13, 1.6e-12, 1.4e-12, 6.3e-13
+LTV_AGREEMENT = {"ramp": 5e-13,                               # measured 6.3e-14
+                 "smooth": 1e-13,                             # 1.0e-14
+                 "smooth, no feedforward": 5e-12,             # 7.0e-13
+                 "along-track ramp": 2e-13,                   # 2.9e-14
+                 "orbit-normal ramp": 5e-14,                  # 3.8e-15
+                 "smooth, compensated Yukawa plasma": 1e-13,  # 1.1e-14
+                 "smooth contraction, saturating": 2e-12,     # 3.8e-13
+                 "ramp, SRP": 5e-13,                          # 8.3e-14
+                 "constant, limited": 1e-13}                  # 1.2e-14
+
+
+@pytest.mark.parametrize("case", LTV)
+def test_ltv_series_agrees_with_the_pair(case, monkeypatch):
+    problem, prm, x0, da = _ltv(case)
+    assert engine.uses_series(MODELS["ltv"], prm, problem.rtol)
+    series = linear.propagate_time_varying(problem, x0, da)
+    monkeypatch.setattr(engine, "integrate", engine._integrate_any)
+    pair = linear.propagate_time_varying(replace(problem, rtol=1e-13, atol=1e-15), x0, da)
+    error = np.abs(series - pair).max()
+    assert error < LTV_AGREEMENT[case], error
+
+
+def test_ltv_switches_where_the_pairs_charge_saturates():
+    """The smooth contraction's first transition drives the linear model's charge into
+    its limit and out again: the series' steps end at the crossings of its unclipped
+    charge, where the pair's dense samples (rtol 1e-13, clipped pointwise) cross."""
+    problem, prm, x0, _ = _ltv("smooth contraction, saturating", **{
+        "simulation.duration": 480.0, "simulation.samples": 48001})
+    model = MODELS["ltv"]
+    qmax = prm[Q_MAX]
+    free = prm.copy()
+    free[Q_MAX] = 0.0
+    u = np.empty(1)
+
+    def gap(t, x):
+        return abs(ltv_inputs(t, x, free, u)[0]) - qmax
+
+    switches = []
+    out = np.empty((2, 6))
+    for k in range(1, 1000):
+        status, t_stop, _ = taylor.integrate_run(model, x0, prm, problem.tau[[0, -1]],
+                                                 problem.rtol, problem.atol, 0.0, k, out)
+        if status == 0:
+            break
+        taylor.integrate_run(model, x0, prm, np.array([0.0, t_stop]), problem.rtol,
+                             problem.atol, 0.0, k, out)
+        if abs(gap(t_stop, out[-1])) < 1e-9 * qmax:
+            switches.append(t_stop)
+    series = np.empty((problem.tau.size, 6))
+    taylor.integrate_run(model, x0, prm, problem.tau, problem.rtol, problem.atol, 0.0,
+                         10**7, series)
+    pair = np.empty_like(series)
+    engine._integrate_any(model, x0, prm, problem.tau, 1e-13, 1e-15, 0.0, 10**7, pair)
+    g = np.array([gap(t, y) for t, y in zip(problem.tau, pair)])
+    k = np.flatnonzero(np.diff(np.sign(g)))
+    crossings = problem.tau[k] - g[k] * (problem.tau[k + 1] - problem.tau[k]) / (
+        g[k + 1] - g[k])
+    assert len(crossings) == 2 and len(switches) == 2      # into the limit and out
+    # measured 3.4e-11 and 1.2e-11 tau (0.5 and 0.2 microseconds), as the relative
+    # equations' switches; 3.8e-13 m per tau in dL' (1.1e-12 of it)
+    assert np.abs(np.array(switches) - crossings).max() < 1e-10, (switches, crossings)
+    assert np.abs(series - pair).max() < 2e-12
+
+
+def test_ltv_ensemble_runs_are_their_single_runs():
+    """The series takes the runs of a batch one by one: each gets its own bits."""
+    problem, prm, x0, _ = _ltv("smooth contraction, saturating")
+    rng = np.random.default_rng(3)
+    Y0 = x0 + rng.normal(scale=0.05, size=(3, 6))
+    P = np.broadcast_to(prm, (3, prm.size)).copy()
+    out = np.empty((3, problem.tau.size, 6))
+    status, t_stop, steps = np.empty(3, np.int64), np.empty(3), np.empty(3, np.int64)
+    engine.integrate_many(MODELS["ltv"], Y0, P, problem.tau, problem.rtol, problem.atol,
+                          np.zeros(3), 10**7, out, status, t_stop, steps, 2)
+    for r in range(3):
+        one = np.empty((problem.tau.size, 6))
+        assert engine.integrate(MODELS["ltv"], Y0[r], prm, problem.tau, problem.rtol,
+                                problem.atol, 0.0, 10**7, one)[0] == status[r] == 0
+        assert np.array_equal(one, out[r])

@@ -51,12 +51,14 @@ from ..control import reference_charge
 from ..profiles import _sech2, reference_state
 from ..screening import screening_factor
 from .equations import distance
-from .layout import (C1, C2, COMPENSATE, CONFIG, FEEDFORWARD, INV_DEBYE, PERTURB1,
-                     PERTURB2, Q_MAX, Q_REF, REF_KIND, REF_RATE, REF_SIG0, REF_SIG1,
-                     REF_T0, REF_T1, RN, W1, W2, YUKAWA)
+from .layout import (C1, C2, COMPENSATE, CONFIG, FEEDFORWARD, INV_DEBYE, NPARAM,
+                     PERTURB1, PERTURB2, Q_MAX, Q_REF, REF_KIND, REF_RATE, REF_SIG0,
+                     REF_SIG1, REF_T0, REF_T1, RN, W1, W2, YUKAWA)
+from .ltv import H_DA, H_IDL, H_IDR, H_L0, H_M, H_NB, HEADER, _basis
+from .ltv import N as _NX
 
 #: model codes the series covers (:data:`~.equations.MODELS`)
-RELATIVE, LINEAR = 0, 2
+RELATIVE, LINEAR, LTV = 0, 2, 3
 #: the loosest relative tolerance given to the series: looser ones go to the
 #: Runge-Kutta pair, whose steps grow with the tolerance (a series' step is bounded by
 #: its radius of convergence, rho / e^2, whatever the tolerance)
@@ -119,7 +121,7 @@ def covers(model, p, rtol):
     charge limit, perturbation or plasma), at ``0 < rtol <=`` :data:`RTOL_MAX`."""
     if not 0.0 < rtol <= RTOL_MAX:      # (rtol = 0, pure absolute: the pair)
         return False
-    return model == LINEAR or (model == RELATIVE and p[CONFIG] == 0.0)
+    return model == LINEAR or model == LTV or (model == RELATIVE and p[CONFIG] == 0.0)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -132,6 +134,82 @@ def _gravity_start(X, A, o, c, Rn):
     A[0, _UA + c] = 1.0 / (s * s * s)
     # 1 - s^-3 without cancellation (as :func:`.equations.gravity_difference`)
     A[0, _CA + c] = q * (s * s + s + 1.0) / ((s + 1.0) * s * s * s)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _product(A, p, a, b, dst):
+    """Column ``dst`` = the series product of columns ``a`` and ``b``, orders 0..p (a
+    Cauchy sum each; ``dst`` may be neither)."""
+    for k in range(p + 1):
+        s = 0.0
+        for i in range(k + 1):
+            s += A[i, a] * A[k - i, b]
+        A[k, dst] = s
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _quotient(A, k, num, den, quo):
+    """Coefficient k of the series quotient N / D (D in column ``den``, the quotient's
+    orders below k in column ``quo``), given N's coefficient ``num``:
+    (N_k - sum_{i>=1} D_i (N/D)_{k-i}) / D_0."""
+    s = 0.0
+    for i in range(1, k + 1):
+        s += A[i, den] * A[k - i, quo]
+    return (num - s) / A[0, den]
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _commanded(A, k, moving, divide, lr2, qref, fref):
+    """Coefficient k of the unclipped commanded charge Q = (q_ref - L_ref^2 G) / f_ref
+    (Eq. 4.18 and 6.9 about ``L_ref(t)``, divided by the screening at L_ref when the
+    controller compensates) from the feedback error G = C1 (L - L_ref) + C2 (L' -
+    L_ref') in column :data:`_G` (orders 0..k): the reference's series of
+    :func:`_reference_series` when it moves (``divide``: by the series of f(L_ref)),
+    else its values ``lr2`` (L_ref^2), ``qref`` and ``fref``."""
+    if moving:
+        sn = 0.0
+        for i in range(k + 1):
+            sn += A[i, _LR2] * A[k - i, _G]
+        qk = A[k, _QR] - sn
+        if divide:
+            qk = _quotient(A, k, qk, _FR, _Q)
+        return qk
+    if k == 0:
+        return (qref - lr2 * A[0, _G]) / fref
+    return -lr2 * A[k, _G] / fref
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _limit_start(q, qmax):
+    """``(branch, pending)`` of the charge limit from the unclipped charge ``q`` at a
+    step's start: +-1 beyond +-q_max, 0 inside; at the limit (within
+    :data:`_AT_LIMIT`) provisionally held there, ``pending`` the direction Q moves in
+    (:func:`_limit_follow`)."""
+    if abs(abs(q) - qmax) <= _AT_LIMIT * qmax:
+        return (1.0 if q > 0.0 else -1.0), True
+    if abs(q) > qmax:
+        return (1.0 if q > 0.0 else -1.0), False
+    return 0.0, False
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _limit_follow(q, branch, pending):
+    """``(branch, pending)`` after the unclipped charge's next coefficient ``q``: a
+    pending branch is held while Q moves outward, released if inward."""
+    if pending and q != 0.0:
+        pending = False
+        if (q > 0.0) != (branch > 0.0):
+            branch = 0.0
+    return branch, pending
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _limit_end(branch, pending, q0, qmax):
+    """The step's branch: one still pending has Q standing still at the limit, and
+    stays clipped only where order 0 was."""
+    if pending:
+        return branch if abs(q0) > qmax else 0.0
+    return branch
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -193,11 +271,7 @@ def _reference_series(A, p, t0, prm):
             A[m, _LRDD] = rate * (A[m, _SH] / (2.0 * s0) - A[m, _SH + 1] / (2.0 * s1))
             A[m, _LR] = A[k, _LRD] / m
     # q_ref = L_ref^2 (q_static L_ref + L_ref''), the feedforward's term with it
-    for k in range(p + 1):
-        s2 = 0.0
-        for i in range(k + 1):
-            s2 += A[i, _LR] * A[k - i, _LR]
-        A[k, _LR2] = s2
+    _product(A, p, _LR, _LR, _LR2)
     A[0, _QR] = reference_charge(lr, lrdd, qs, ff)
     for k in range(1, p + 1):
         sq = 0.0
@@ -227,8 +301,7 @@ def _reference_series(A, p, t0, prm):
 def _perturbation_series(A, p, t0, prm):
     """The inertially fixed perturbing accelerations of both craft in Hill axes
     (:func:`~.equations._perturbations_hill`) as series about ``t0`` into the columns
-    :data:`_EP`.. (zeros when none is set): the axes turn with the orbit angle, cos and
-    sin of t0 + tau follow from C' = -S, S' = C."""
+    :data:`_EP`.. (zeros when none is set; :func:`_hill_series`)."""
     k1, k2 = PERTURB1, PERTURB2
     a0, a1, a2 = prm[k1], prm[k1 + 1], prm[k1 + 2]
     b0, b1, b2 = prm[k2], prm[k2 + 1], prm[k2 + 2]
@@ -238,15 +311,21 @@ def _perturbation_series(A, p, t0, prm):
     if (a0 == 0.0 and a1 == 0.0 and a2 == 0.0 and b0 == 0.0 and b1 == 0.0
             and b2 == 0.0):
         return
+    _hill_series(A, p, t0, a0, a1, a2, _EP)
+    _hill_series(A, p, t0, b0, b1, b2, _EP + 3)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _hill_series(A, p, t0, a0, a1, a2, col):
+    """An inertially fixed vector ``(a0, a1, a2)`` in Hill axes as series about ``t0``
+    into the columns ``col``..``col + 2``: the axes turn with the orbit angle (tau),
+    whose cos and sin follow from C' = -S, S' = C."""
     c = math.cos(t0)
     s = math.sin(t0)
-    A[0, _EP + 2] = a2
-    A[0, _EP + 5] = b2
     for k in range(p + 1):
-        A[k, _EP] = c * a0 + s * a1
-        A[k, _EP + 1] = -s * a0 + c * a1
-        A[k, _EP + 3] = c * b0 + s * b1
-        A[k, _EP + 4] = -s * b0 + c * b1
+        A[k, col] = c * a0 + s * a1
+        A[k, col + 1] = -s * a0 + c * a1
+        A[k, col + 2] = a2 if k == 0 else 0.0
         c, s = -s / (k + 1), c / (k + 1)
 
 
@@ -394,39 +473,21 @@ def jet_relative(X, A, p, prm, t0):
                 ge = g1 * (L0 - A[0, _LR]) + g2 * (A[1, _L] - A[0, _LRD])
             else:
                 ge = g1 * (A[k, _L] - A[k, _LR]) + g2 * (m * A[m, _L] - A[k, _LRD])
-            A[k, _G] = ge
-            sn = 0.0
-            for i in range(k + 1):
-                sn += A[i, _LR2] * A[k - i, _G]
-            qk = A[k, _QR] - sn
-            if divide:
-                # a series division by f(L_ref): Q_k = (N_k - sum_{i>=1} f_i Q_{k-i}) / f_0
-                sd = 0.0
-                for i in range(1, k + 1):
-                    sd += A[i, _FR] * A[k - i, _Q]
-                qk = (qk - sd) / A[0, _FR]
-            A[k, _Q] = qk
         elif k >= 1:
-            A[k, _Q] = -lr2 * (g1 * A[k, _L] + g2 * (m * A[m, _L])) / fref
+            ge = g1 * A[k, _L] + g2 * (m * A[m, _L])
         else:
-            A[0, _Q] = (qref - lr2 * (g1 * (L0 - lref) + g2 * A[1, _L])) / fref
+            ge = g1 * (L0 - lref) + g2 * A[1, _L]
+        A[k, _G] = ge
+        A[k, _Q] = _commanded(A, k, moving, divide, lr2, qref, fref)
         qc = A[k, _Q]
         if qmax > 0.0:
             if k == 0:
                 # order 0 is clipped as the right-hand side clips it, on any branch
-                if abs(abs(qc) - qmax) <= _AT_LIMIT * qmax:
-                    pending = True
-                    branch = 1.0 if qc > 0.0 else -1.0
-                elif abs(qc) > qmax:
-                    branch = 1.0 if qc > 0.0 else -1.0
+                branch, pending = _limit_start(qc, qmax)
                 if abs(qc) > qmax:
                     qc = qmax if qc > 0.0 else -qmax
             else:
-                if pending and qc != 0.0:
-                    # held at the limit while Q moves outward, released if inward
-                    pending = False
-                    if (qc > 0.0) != (branch > 0.0):
-                        branch = 0.0
+                branch, pending = _limit_follow(qc, branch, pending)
                 if branch != 0.0:
                     qc = 0.0
         A[k, _QC] = qc
@@ -500,9 +561,7 @@ def jet_relative(X, A, p, prm, t0):
         X[m, 9] = (2.0 * X[k, 10] + Rn * cb + gbx - w2 * fx + A[k, _EP + 3]) * ik
         X[m, 10] = (-2.0 * X[k, 9] + gby - w2 * fy + A[k, _EP + 4]) * ik
         X[m, 11] = (gbz - X[k, 8] - w2 * fz + A[k, _EP + 5]) * ik
-    if pending:                 # Q stands still at the limit: as order 0 was clipped
-        branch = branch if abs(A[0, _Q]) > qmax else 0.0
-    return branch
+    return _limit_end(branch, pending, A[0, _Q], qmax)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -520,11 +579,191 @@ def jet_linear(X, p, a):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _ltv_columns(nb, m):
+    """The columns of :func:`jet_ltv`'s auxiliary series after the :data:`NAUX` it shares
+    with :func:`jet_relative` (the reference, the charge), for ``nb`` monomial blocks and
+    ``m`` inputs: the monomials c_b; L_ref l0, its reciprocal, L_ref' l0, L_ref'' l0 and
+    a product's scratch; the series of A0, B, K, d, E; the inputs u; the disturbance w
+    in Hill axes; the clipped charge input / l0. The last entry is the total."""
+    oc = NAUX
+    ol = oc + nb
+    oa = ol + 5
+    ob = oa + _NX * _NX
+    ok = ob + _NX * m
+    od = ok + m * _NX
+    oe = od + _NX
+    ou = oe + _NX * 3
+    ow = ou + m
+    ov = ow + 3
+    return oc, ol, oa, ob, ok, od, oe, ou, ow, ov, ov + 1
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def naux(model, prm):
+    """Columns of the auxiliary series a run of ``model`` needs (:data:`NAUX`, more for
+    :func:`jet_ltv`, by its blocks and inputs)."""
+    if model == LTV:
+        return _ltv_columns(int(prm[NPARAM + H_NB]), int(prm[NPARAM + H_M]))[-1]
+    return NAUX
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _blend(A, k, prm, nb, src, size, dst):
+    """Order k of ``sum_b c_b(t) M_b`` (the monomials' series in the columns from
+    :data:`NAUX`, the blocks M_b of ``size`` entries from ``prm[src]``) into the
+    columns ``dst``..``dst + size - 1``."""
+    for q in range(size):
+        A[k, dst + q] = 0.0
+    for b in range(nb):
+        cb = A[k, NAUX + b]
+        if cb != 0.0:
+            o = src + b * size
+            for q in range(size):
+                A[k, dst + q] += cb * prm[o + q]
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _times_power(A, p, col, f, e, tmp):
+    """Column ``col`` times the series of column ``f``, ``e`` times (``tmp`` scratch):
+    integer powers by repeated products, which hold where the factor passes through 0
+    (L_ref' and L_ref'' at rest), unlike the power recurrence's division by it."""
+    for _ in range(e):
+        _product(A, p, col, f, tmp)
+        for k in range(p + 1):
+            A[k, col] = A[k, tmp]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def jet_ltv(X, A, p, prm, t0):
+    """Taylor coefficients 1..p of the linear model about a moving reference into ``X``,
+    about the time ``t0`` (tau); returns the charge limit's branch as
+    :func:`jet_relative` does.
+
+    ``x' = sum_b c_b(t) (A0_b x + B_b u + d_b + E_b w(t))``, the model of
+    :func:`~.ltv.rhs_ltv` with ``prm`` its parameter vector (:func:`~.ltv.ltv_params`),
+    ``X`` (p + 1, 6), ``A`` (p + 1, :func:`naux`). The monomials c_b = (L_ref l0)^i
+    (L_ref' l0)^j (L_ref'' l0)^k are series from the reference's
+    (:func:`_reference_series`; constants at a reference at rest), negative powers of
+    L_ref through its reciprocal (a series division). The thrusts are u_j = sum_b c_b
+    K_b x; the charge input is the controller's law at L = L_ref + dL / l0 (as
+    :func:`~.ltv.ltv_inputs`): unclipped, (Q f_ref - q_ref) l0 / L_ref^2 with Q =
+    (q_ref - L_ref^2 G) / f_ref is -(C1 dL + C2 dL') whatever the reference and the
+    compensation; clipped, (+-q_max f_ref - q_ref) l0 / L_ref^2, a series of the
+    reference alone. The unclipped Q stays in column :data:`_Q`, decides the branch
+    as in :func:`jet_relative`, and ends a step at a crossing of the limit
+    (:func:`integrate_run`). w(t) is the inertially fixed disturbance in Hill axes
+    (:func:`_hill_series`).
+    """
+    h = NPARAM
+    m, nb, l0 = int(prm[h + H_M]), int(prm[h + H_NB]), prm[h + H_L0]
+    idl, idr = int(prm[h + H_IDL]), int(prm[h + H_IDR])
+    g1, g2 = prm[C1], prm[C2]
+    qmax = prm[Q_MAX]
+    oc, ol, oa, ob, ok, od, oe, ou, ow, ov, _ = _ltv_columns(nb, m)
+    pe = h + HEADER
+    pa = pe + 3 * nb
+    pb = pa + nb * _NX * _NX
+    pk = pb + nb * _NX * m
+    pd = pk + nb * m * _NX
+    pw = pd + nb * _NX
+    moving, lref, qref, fref = _reference_series(A, p, t0, prm)
+    divide = moving and prm[INV_DEBYE] != 0.0 and prm[COMPENSATE] != 0.0
+    top = p if moving else 0            # the highest order of the coefficients' series
+    if moving:
+        for k in range(p + 1):
+            A[k, ol] = l0 * A[k, _LR]
+            A[k, ol + 2] = l0 * A[k, _LRD]
+            A[k, ol + 3] = l0 * A[k, _LRDD]
+        for k in range(p + 1):
+            A[k, ol + 1] = _quotient(A, k, 1.0 if k == 0 else 0.0, ol, ol + 1)
+        for b in range(nb):
+            col = oc + b
+            for k in range(p + 1):
+                A[k, col] = 1.0 if k == 0 else 0.0
+            e = int(prm[pe + 3 * b])
+            _times_power(A, p, col, ol if e > 0 else ol + 1, abs(e), ol + 4)
+            _times_power(A, p, col, ol + 2, int(prm[pe + 3 * b + 1]), ol + 4)
+            _times_power(A, p, col, ol + 3, int(prm[pe + 3 * b + 2]), ol + 4)
+    else:
+        _basis(prm, nb, lref * l0, 0.0, 0.0, A[0, oc:oc + nb])
+    for k in range(top + 1):
+        _blend(A, k, prm, nb, pa, _NX * _NX, oa)
+        _blend(A, k, prm, nb, pb, _NX * m, ob)
+        _blend(A, k, prm, nb, pk, m * _NX, ok)
+        _blend(A, k, prm, nb, pd, _NX, od)
+        _blend(A, k, prm, nb, pw, _NX * 3, oe)
+    da0, da1, da2 = prm[h + H_DA], prm[h + H_DA + 1], prm[h + H_DA + 2]
+    disturbed = da0 != 0.0 or da1 != 0.0 or da2 != 0.0
+    if disturbed:
+        _hill_series(A, p, t0, da0, da1, da2, ow)
+    # the charge: feedback error G = (C1 dL + C2 dL') / l0, unclipped Q, the branch
+    e0 = g1 * X[0, idl] + g2 * X[0, idr]
+    A[0, _G] = e0 / l0
+    A[0, _Q] = _commanded(A, 0, moving, divide, lref * lref, qref, fref)
+    branch = 0.0
+    pending = False
+    if qmax > 0.0:
+        branch, pending = _limit_start(A[0, _Q], qmax)
+    clipped0 = qmax > 0.0 and abs(A[0, _Q]) > qmax
+    if branch != 0.0:
+        # the clipped input / l0: (branch q_max f_ref - q_ref) / L_ref^2
+        if moving:
+            for k in range(p):
+                fk = (A[k, _FR] if divide else (1.0 if k == 0 else 0.0))
+                A[k, ov] = _quotient(A, k, branch * qmax * fk - A[k, _QR], _LR2, ov)
+        else:
+            A[0, ov] = (branch * qmax * fref - qref) / (lref * lref)
+            for k in range(1, p):
+                A[k, ov] = 0.0
+    for k in range(p):
+        if k == 0:
+            ek = e0
+        else:
+            ek = g1 * X[k, idl] + g2 * X[k, idr]
+            A[k, _G] = ek / l0
+            A[k, _Q] = _commanded(A, k, moving, divide, lref * lref, qref, fref)
+            if qmax > 0.0:
+                branch, pending = _limit_follow(A[k, _Q], branch, pending)
+        lk = min(k, top)
+        # the inputs of order k: the thrusts K x, the charge's
+        for j in range(1, m):
+            acc = 0.0
+            for l in range(lk + 1):
+                o = ok + j * _NX
+                for i in range(_NX):
+                    acc += A[l, o + i] * X[k - l, i]
+            A[k, ou + j] = acc
+        if branch != 0.0 and (k > 0 or clipped0):
+            A[k, ou] = l0 * A[k, ov]
+        else:
+            A[k, ou] = -ek
+        ik = 1.0 / (k + 1)
+        for i in range(_NX):
+            acc = A[k, od + i] if k <= top else 0.0
+            for l in range(lk + 1):
+                o = oa + i * _NX
+                for j in range(_NX):
+                    acc += A[l, o + j] * X[k - l, j]
+                o = ob + i * m
+                for j in range(m):
+                    acc += A[l, o + j] * A[k - l, ou + j]
+                if disturbed:
+                    o = oe + i * 3
+                    for c in range(3):
+                        acc += A[l, o + c] * A[k - l, ow + c]
+            X[k + 1, i] = acc * ik
+    return _limit_end(branch, pending, A[0, _Q], qmax)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
 def _jet(model, X, A, p, prm, t):
     """Coefficients 1..p of ``model`` about the state in row 0 of ``X`` at time ``t``;
-    returns the charge limit's branch (:func:`jet_relative`; 0 for the linear model)."""
+    returns the charge limit's branch (:func:`jet_relative`, :func:`jet_ltv`; 0 for the
+    constant-coefficient linear model)."""
     if model == RELATIVE:
         return jet_relative(X, A, p, prm, t)
+    if model == LTV:
+        return jet_ltv(X, A, p, prm, t)
     jet_linear(X, p, prm)
     return 0.0
 
@@ -537,7 +776,7 @@ def propagate_fixed(model, y0, prm, p, h, steps):
     t = 0 and without its events (ramp corners, the charge limit)."""
     n = y0.size
     X = np.zeros((p + 1, n))
-    A = np.zeros((p + 1, NAUX))
+    A = np.zeros((p + 1, naux(model, prm)))
     y = np.empty(n)
     for i in range(n):
         X[0, i] = y0[i]
@@ -692,7 +931,7 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
         return 0, t, 0
     p = order(rtol)
     X = np.zeros((p + 1, n))
-    A = np.zeros((p + 1, NAUX))
+    A = np.zeros((p + 1, naux(model, prm)))
     y = np.empty(n)
     ym = np.empty(n)
     T = np.zeros(_BLOCK)
@@ -700,6 +939,8 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     for i in range(n):
         X[0, i] = y0[i]
     collisions = contact > 0.0 and n >= 9
+    # (the linear model's parameters are its matrix, not the engine's vector)
+    limited = model != LINEAR and prm[Q_MAX] > 0.0
     shrink = math.exp(-2.0 - _SAFETY_EXP / (p - 1))
     floor = atol / rtol
     e1 = 1.0 / (p - 1)
@@ -720,7 +961,7 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
         scale = max(n0, floor)
         # (a zero coefficient gives an infinite radius: the series is the solution)
         h = min((scale / n1) ** e1, (scale / n2) ** e2) * shrink
-        if model == RELATIVE and prm[Q_MAX] > 0.0:
+        if limited:
             h = min(h, _charge_radius(A, p, prm[Q_MAX]) * shrink)
         if not (h > 0.0):                    # NaN: non-finite coefficients
             return 2, t, steps
@@ -730,11 +971,11 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
         if last:
             h = t_end - t
         t_new = t_end if last else t + h
-        if model == RELATIVE:
+        if model != LINEAR:
             corner = _ramp_corner(prm, t, t_new)
             if corner < t_new:
                 t_new, h = corner, corner - t
-            if prm[Q_MAX] > 0.0:
+            if limited:
                 hc = _limit_crossing(A, p, h, branch, prm[Q_MAX])
                 if hc < h:
                     t_new, h = t + hc, hc
