@@ -3,9 +3,10 @@ and the rule that gives the runs it covers to the Taylor series (:mod:`.taylor`)
 
 Which method integrates a run (:func:`uses_series`): the relative equations without
 thrusters (in vacuum or a plasma, about any reference profile, with or without the
-charge limit and perturbations) and the linear model, at ``0 < rtol <=
-taylor.RTOL_MAX``, go to the Taylor series; every other run (thrusters, the inertial
-and time-varying linear models, and looser tolerances) to the pair below. The rule reads only the run's own model, parameters and tolerance,
+charge limit and perturbations) and the linear models (constant, or about a moving
+reference), at ``0 < rtol <= taylor.RTOL_MAX``, go to the Taylor series; every other
+run (the nonlinear thrust laws, the inertial form, and looser tolerances) to the pair
+below. The rule reads only the run's own model, parameters and tolerance,
 so a run takes the same path, and gets the same bits, alone and in any ensemble.
 
 The method is Verner's "most efficient" 9(8) pair (:mod:`.tableaus`, checked against
@@ -333,7 +334,8 @@ def uses_series(model, p, rtol):
 
     The rule (:func:`~.taylor.covers`): the series for the models it covers (the
     relative equations without thrusters, whatever their reference profile, charge
-    limit, perturbations or plasma, and the linear model) at ``0 < rtol <=
+    limit, perturbations or plasma, and the linear models, constant or about a moving
+    reference) at ``0 < rtol <=
     taylor.RTOL_MAX``; the pair for every other run, and for looser tolerances.
     """
     return taylor.covers(model, p, rtol)

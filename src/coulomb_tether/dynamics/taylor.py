@@ -1,5 +1,5 @@
 """The Taylor-series engine: the relative equations without thrusters and the linear
-model, to any order.
+models, to any order.
 
 Each step expands the solution about the current state in its Taylor series, to order
 ``p``, by automatic differentiation of the right-hand side: every intermediate
@@ -30,13 +30,16 @@ gives every run the bits it gets alone.
 Covered: the relative equations without thrusters (charge control in vacuum or in a
 plasma, either screening law, with or without the controller's compensation; about a
 constant, ramp or smooth reference, with or without feedforward; the inertially fixed
-perturbations; the charge limit) and the constant-coefficient linear model. The time
-enters through the reference (a ramp is linear between its corners, the smooth
+perturbations; the charge limit), the constant-coefficient linear model, and the
+linear model about a moving reference (:func:`jet_ltv`: its coefficients are monomials
+in L_ref, L_ref', L_ref'', with its thrusters, charge limit and rotating disturbance).
+The time enters through the reference (a ramp is linear between its corners, the smooth
 profile's tanh transitions have their own recurrences) and the orbit angle that turns
 the perturbations into Hill axes. Two kinks a series does not see end a step: a ramp's
 corners, and a crossing of the charge limit, found on the polynomial of the unclipped
 charge and bisected as a contact is; on a clipped branch the charge is the constant
-+-q_max. The thrust laws stay on the Runge-Kutta engine (:mod:`.engine`, whose
++-q_max (the linear model's charge input then a series of the reference alone). The
+nonlinear thrust laws stay on the Runge-Kutta engine (:mod:`.engine`, whose
 :func:`~.engine.integrate_batch` dispatches).
 
 Status codes are the engine's (:data:`coulomb_tether.dynamics.engine.STATUS`).
@@ -117,8 +120,9 @@ def order(rtol):
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
 def covers(model, p, rtol):
     """True when the series integrates a run of ``model`` with parameters ``p``: the
-    linear model, and the relative equations without thrusters (any reference profile,
-    charge limit, perturbation or plasma), at ``0 < rtol <=`` :data:`RTOL_MAX`."""
+    linear models (constant, or about a moving reference with any thrusters), and the
+    relative equations without thrusters (any reference profile, charge limit,
+    perturbation or plasma), at ``0 < rtol <=`` :data:`RTOL_MAX`."""
     if not 0.0 < rtol <= RTOL_MAX:      # (rtol = 0, pure absolute: the pair)
         return False
     return model == LINEAR or model == LTV or (model == RELATIVE and p[CONFIG] == 0.0)
