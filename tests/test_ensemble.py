@@ -267,10 +267,12 @@ def test_result_memory_is_reused_only_once_every_view_is_gone():
 
 
 @pytest.mark.slow
-def test_one_compilation_per_kind_of_the_observer_and_the_stepper(tmp_path):
+def test_one_compilation_per_kind_and_no_stepper_for_series_runs(tmp_path):
     # a single run and an ensemble share the observer's and the stepper's compilations:
     # their signatures differ in the kind alone (a read-only time array or a literal
-    # argument had been another type to numba, and another compilation of each)
+    # argument had been another type to numba, and another compilation of each); and
+    # runs the Taylor series covers, alone or in ensembles, never compile the
+    # Runge-Kutta stepper
     import json
     import os
     import subprocess
@@ -280,18 +282,29 @@ def test_one_compilation_per_kind_of_the_observer_and_the_stepper(tmp_path):
 import json, numpy as np, coulomb_tether as ct
 from coulomb_tether.dynamics import engine, observe
 short = {"simulation.duration": 3600.0, "simulation.samples": 11}
-for name in ("radial-regulation",):
+two = {"initial.dL": np.array([0.1, 0.2])}
+for name in ("radial-regulation", "along-track-regulation"):
     scn = ct.load_scenario(name).replace(short)
     ct.simulate(scn, model="nonlinear")
-    ct.simulate_ensemble(scn, {"initial.dL": np.array([0.1, 0.2])})
-print(json.dumps({f.__name__: [[str(a) for a in s] for s in f.signatures]
-                  for f in (observe._observe_series, observe._geometry, engine._step_batch)}))
+    ct.simulate_ensemble(scn, two)
+series_only = len(engine._step_batch.signatures)
+scn = ct.load_scenario("radial-regulation").replace({**short, "simulation.dynamics": "inertial"})
+ct.simulate(scn, model="nonlinear")
+ct.simulate_ensemble(scn, two)
+sigs = {f.__name__: [[str(a) for a in s] for s in f.signatures]
+        for f in (observe._observe_series, observe._geometry, engine._step_batch)}
+print(json.dumps({"series_only": series_only, "sigs": sigs}))
 """
     # an empty cache: a dispatcher lists only what it compiled in this process
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, env=env).stdout
-    for name, sigs in json.loads(out.splitlines()[-1]).items():
-        assert len(sigs) >= 2, name                  # the charge-only kind and the other
+    got = json.loads(out.splitlines()[-1])
+    assert got["series_only"] == 0
+    # the inertial runs (the pair's): one stepper kind, shared by the run and the ensemble
+    assert len(got["sigs"]["_step_batch"]) == 1, got["sigs"]["_step_batch"]
+    for name in ("_observe_series", "_geometry"):
+        sigs = got["sigs"][name]
+        assert len(sigs) == 2, name                  # the charge-only kind and the other
         assert len({tuple(s[1:]) for s in sigs}) == 1, (name, sigs)
         assert len({s[0] for s in sigs}) == len(sigs), (name, sigs)

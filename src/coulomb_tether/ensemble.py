@@ -247,6 +247,8 @@ def _run(scenario, problem, arrays, n, mode, tail, settle_dL, chunk, threads, pr
     n_steps = np.zeros(n, dtype=np.int64)
     scales = np.array([m1, m2, problem.l0, problem.q0, problem.omega])
     workers = numba.get_num_threads() if threads is None else threads
+    # every run has the parameters of problem.p: the rule gives them all one engine
+    series_only = bool(_engine.uses_series(MODELS[dynamics], problem.p, problem.rtol))
     for start in range(0, n, chunk):
         stop = min(start + chunk, n)
         k = stop - start
@@ -266,7 +268,7 @@ def _run(scenario, problem, arrays, n, mode, tail, settle_dL, chunk, threads, pr
                 MODELS[dynamics], Y0, P, problem.tau, problem.rtol, problem.atol,
                 np.full(k, contact), 10_000_000, scales, dynamics == "inertial", rows,
                 start, first_tail, mode, options, hist, stats, status[start:stop],
-                t_stop[start:stop], n_steps[start:stop], block, buffers)
+                t_stop[start:stop], n_steps[start:stop], block, buffers, series_only)
         if progress is not None:
             progress(stop)
     return (hist if mode == _observe.HISTORIES else stats), status, t_stop, n_steps

@@ -24,6 +24,7 @@ from numba import njit
 from ..configurations.base import reduced_mass
 from ..control import charge_about, thrust_feedback
 from ..profiles import reference_state
+from . import taylor
 from .engine import integrate_batch
 from .equations import LANES
 from .layout import CONFIG, L_REF, REF_KIND, RN
@@ -466,9 +467,14 @@ def _metrics(tau, Y, count, p, l0, q0, omega, settle_dL, T, out):
     out[4] = T[1, samples - 1] if count == samples else np.nan
 
 
+#: :func:`_observe_worker` compiled for batches whose every run the Taylor series
+#: integrates (:data:`SERIES_ONLY`: the Runge-Kutta stepper is not compiled), or for any
+SERIES_ONLY, ANY_ENGINE = None, 1
+
+
 def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales,
                            inertial, rows, first, first_tail, mode, options, hist, stats,
-                           status, t_stop, n_steps, block, buffers):
+                           status, t_stop, n_steps, block, buffers, series_only=False):
     """Integrate each run and observe its samples, in parallel over blocks of runs.
 
     ``scales`` is ``(m1, m2, l0, q0, omega)`` (kg, kg, m, C^2, rad/s). Run k of this
@@ -488,6 +494,11 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
     ``t_stop``, ``n_steps`` are this call's (runs,). ``buffers`` (workers, block,
     samples, 12) holds each worker's sampled states (the caller may keep it between
     calls: fresh memory pays its page faults on every call); one worker per thread.
+    ``series_only`` says the caller checked that the series integrates every run
+    (:func:`coulomb_tether.dynamics.engine.uses_series`): then the Runge-Kutta
+    stepper, which would compile for half a minute on an empty cache, is never
+    compiled. Either way a run gets the bits of
+    :func:`~coulomb_tether.dynamics.engine.integrate_batch`.
     Worker w takes blocks w, w + workers, ...: each is a Python thread running the
     compiled :func:`_observe_worker`, which holds no GIL (numba's parallel loops compile
     for 12 s on an empty cache; these threads need no compilation of their own).
@@ -496,9 +507,9 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
     (runs side by side in vector lanes); every run's result is the one it gets alone, so
     the result does not depend on the number of threads or the block size.
     """
-    args = (model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales, inertial, rows,
-            first, first_tail, mode, options, hist, stats, status, t_stop, n_steps, block,
-            buffers)
+    args = (SERIES_ONLY if series_only else ANY_ENGINE, model, Y0, P, t_eval, rtol, atol,
+            contact, max_steps, scales, inertial, rows, first, first_tail, mode, options,
+            hist, stats, status, t_stop, n_steps, block, buffers)
     workers = buffers.shape[0]
     if workers == 1:
         _observe_worker(0, *args)
@@ -511,10 +522,11 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _observe_worker(w, model, Y0, P, t_eval, rtol, atol, contact, max_steps, scales,
-                    inertial, rows, first, first_tail, mode, options, hist, stats, status,
-                    t_stop, n_steps, block, buffers):
-    """Worker ``w`` of :func:`integrate_observe_many`: its blocks, in its buffers."""
+def _observe_worker(w, engines, model, Y0, P, t_eval, rtol, atol, contact, max_steps,
+                    scales, inertial, rows, first, first_tail, mode, options, hist, stats,
+                    status, t_stop, n_steps, block, buffers):
+    """Worker ``w`` of :func:`integrate_observe_many`: its blocks, in its buffers;
+    ``engines`` :data:`SERIES_ONLY` (a compile-time constant) or :data:`ANY_ENGINE`."""
     n_samples = t_eval.size
     runs = Y0.shape[0]
     blocks = (runs + block - 1) // block
@@ -525,9 +537,16 @@ def _observe_worker(w, model, Y0, P, t_eval, rtol, atol, contact, max_steps, sca
     for b in range(w, blocks, workers):
         lo = b * block
         hi = min(runs, lo + block)
-        integrate_batch(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol, contact[lo:hi],
-                        max_steps, buf[:hi - lo], status[lo:hi], t_stop[lo:hi],
-                        n_steps[lo:hi])
+        if engines is SERIES_ONLY:
+            # what integrate_batch does with runs the series covers
+            for r in range(lo, hi):
+                status[r], t_stop[r], n_steps[r] = taylor.integrate_run(
+                    model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps,
+                    buf[r - lo])
+        else:
+            integrate_batch(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol,
+                            contact[lo:hi], max_steps, buf[:hi - lo], status[lo:hi],
+                            t_stop[lo:hi], n_steps[lo:hi])
         _observe_block(buf, lo, hi, t_eval, P, scales, inertial, rows, first,
                        first_tail, mode, options, hist, stats, status, t_stop, T, rel)
 
