@@ -5,15 +5,18 @@ machine code in its disk cache. After a fresh install nothing is cached, and the
 simulations of each kind pay for the compilation of what they call: most of the time of
 a first ``ctether reproduce``. The kernels fall into two families that share little:
 
-- ``"series"``: the Taylor series and what the runs it integrates need (the radial
-  tether under charge control, its observer, the constant-coefficient linear model), and
-  the observer of the configurations with thrusters (called on states, not integrated);
-- ``"general"``: the Runge-Kutta stepper of every other run (thrusters, reference
-  profiles, perturbations, the linear time-varying model), then the ensemble kernels,
-  which can call that stepper and so come after it.
+- ``"series"``: the engine (the Taylor series with every jet, called by one run and by
+  the ensemble workers) and the charge-only observer, from a radial run and an ensemble
+  of two;
+- ``"observers"``: the observer of the configurations with thrusters and the inputs of
+  the linear models about a moving reference, called on states (nothing integrated).
 
-Each family is compiled by running short simulations of built-in scenarios through the
-public functions (:func:`coulomb_tether.simulate`, :func:`coulomb_tether.ensemble.ensemble_metrics`):
+Runs the series does not cover (the inertial form, looser tolerances) compile the
+Runge-Kutta stepper when they first come.
+
+Each family is compiled by calling the public functions on short runs of built-in
+scenarios (:func:`coulomb_tether.simulate`, :func:`coulomb_tether.ensemble.ensemble_metrics`,
+the observers of :mod:`coulomb_tether.simulation`):
 the signatures compiled are the ones real work uses, whatever the engine does inside,
 and a kernel that is already cached is only loaded. Two processes can compile the two
 families side by side (:func:`coulomb_tether.report.build.build_report` does) and the
@@ -26,10 +29,10 @@ import warnings
 _SECONDS = 600.0
 
 
-def _short(name, **changes):
+def _short(name):
     from .scenario import load_scenario
 
-    return load_scenario(name).replace({"simulation.duration": _SECONDS, **changes})
+    return load_scenario(name).replace({"simulation.duration": _SECONDS})
 
 
 def _simulate(*names):
@@ -45,30 +48,29 @@ def _observe(*names):
     import numpy as np
 
     from .dynamics.problem import build
-    from .simulation import observe_nonlinear
+    from .simulation import observe_linear, observe_nonlinear
 
     for name in names:
         problem = build(_short(name))
         observe_nonlinear(problem, np.tile(problem.y0, (problem.tau.size, 1)))
+        observe_linear(problem, np.zeros((problem.tau.size, 6)))
 
 
 def _series():
-    _simulate("radial-regulation")
-    _observe("along-track-regulation")
-
-
-def _general():
     import numpy as np
 
     from .ensemble import ensemble_metrics
 
-    _simulate("along-track-regulation", "orbit-normal-srp", "radial-expand",
-              "radial-expand-smooth", "along-track-expand")
+    _simulate("radial-regulation")
     ensemble_metrics(_short("radial-regulation"), {"initial.dL": np.array([0.1, 0.2])})
 
 
+def _observers():
+    _observe("along-track-regulation", "radial-expand")
+
+
 #: family name -> what compiles it (see the module docstring)
-FAMILIES = {"series": _series, "general": _general}
+FAMILIES = {"series": _series, "observers": _observers}
 
 
 def compile_family(name):
