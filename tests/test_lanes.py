@@ -7,7 +7,8 @@ the vectorised charge-only path and on the general path (thrusters, perturbation
 plasma, the inertial and the linear models), and when some lanes stop early and take
 the next run.
 
-Charge-only runs and the linear model go to the Taylor series by the engine's rule
+Regulations without charge limit or perturbations (with or without thrusters) and the
+linear model go to the Taylor series by the engine's rule
 (:func:`~coulomb_tether.dynamics.engine.uses_series`), one run at a time; ``method =
 "pair"`` sends them to the Runge-Kutta lanes instead (the stepper the rule uses for
 every other run), so both engines are held to the same properties.
@@ -85,7 +86,8 @@ def _nonlinear_case(name, overrides=None, dynamics="relative"):
     ("radial-regulation", {"plasma.debye_length": 40.0}, "relative", False, True),
     ("radial-regulation", {"control.q_max": 2e-6}, "relative", False, False),
     ("along-track-srp", None, "relative", False, False),
-    ("orbit-normal-regulation", None, "relative", False, False),
+    ("along-track-regulation", None, "relative", False, True),
+    ("orbit-normal-regulation", None, "relative", False, True),
 ])
 def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, vectorised,
                                                     series):
@@ -107,6 +109,27 @@ def test_a_mixed_batch_gives_each_run_its_own_engine_and_bits():
     P[1::3] = limited.p
     kinds = [bool(engine.uses_series(0, P[k], problem.rtol)) for k in range(RUNS)]
     assert kinds == [k % 3 != 1 for k in range(RUNS)]
+    _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,
+                               np.zeros(RUNS))
+
+
+def test_a_mixed_batch_of_thrust_runs_gives_each_run_its_own_engine_and_bits():
+    """Along-track and orbit-normal regulations (series, some of them across the
+    azimuth's branch cut, where the series shortens its steps), along-track runs with
+    SRP (pair) and charge-only radial runs (series) in one batch."""
+    problem, Y0, P = _nonlinear_case("along-track-regulation")
+    short = {"simulation.duration": 20000.0, "simulation.samples": 57}
+    for k, name in ((1, "along-track-srp"), (2, "orbit-normal-regulation"),
+                    (3, "radial-regulation")):
+        P[k::4] = build(load_scenario(name).replace(short)).p
+    for k in range(0, RUNS, 5):                  # past the cut: psi 3.0 at 3 rad/tau
+        Y0[k] = initial_offsets(problem.config, {"dL": 0.0, "psi": 3.0, "phi": 0.1,
+                                                 "dL_rate": 0.0,
+                                                 "psi_rate": 3.0 * problem.omega,
+                                                 "phi_rate": 0.0},
+                                problem.l0, problem.omega, *problem.masses)
+    kinds = [bool(engine.uses_series(0, P[k], problem.rtol)) for k in range(RUNS)]
+    assert kinds == [k % 4 != 1 for k in range(RUNS)]
     _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,
                                np.zeros(RUNS))
 

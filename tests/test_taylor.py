@@ -2,9 +2,13 @@
 
 Its order of convergence on the linear model against the matrix exponential and on the
 charge-only equations against the extended-precision reference (an independent
-integrator, 80-bit GBS extrapolation on its own right-hand side); its first coefficient
-against the right-hand side; its accuracy on W1 and W2 of ``benchmarks/README.md`` at
-the default tolerance and at heyoka's; the rule that picks it; its status codes.
+integrator, 80-bit GBS extrapolation on its own right-hand side), and with the thrust
+laws against Verner's pair at a tight tolerance; its first coefficient against the
+right-hand side; the thrust laws' series against high-precision Taylor coefficients of
+an independent transcription of the laws; its accuracy on W1 and W2 of
+``benchmarks/README.md`` at the default tolerance and at heyoka's; the thrust
+scenarios, and runs across the thrust laws' branch cut, against the pair; the rule that
+picks it; its status codes.
 (Ensemble == single run, bit for bit, for both engines: ``tests/test_lanes.py``.)
 """
 
@@ -17,6 +21,7 @@ from scipy.linalg import expm
 from coulomb_tether import load_scenario
 from coulomb_tether.dynamics import engine, taylor
 from coulomb_tether.dynamics.equations import MODELS, linear_params, rhs_relative
+from coulomb_tether.dynamics.layout import CONFIG, GAINS, NPARAM
 from coulomb_tether.dynamics.problem import build, initial_offsets
 from coulomb_tether.dynamics.reference import propagate_reference
 from coulomb_tether.simulation import observe_nonlinear
@@ -91,6 +96,164 @@ def test_first_coefficient_is_the_right_hand_side(plasma):
         X[0] = y0
         taylor._jet(MODELS["relative"], X, np.zeros((3, taylor.NAUX)), 2, w1.p)
         np.testing.assert_allclose(X[1], f, rtol=1e-13, atol=1e-15 * np.abs(f).max())
+
+
+THRUST = {"along-track-regulation": ("psi", "phi"),
+          "orbit-normal-regulation": ("theta", "phi")}
+
+
+@pytest.mark.parametrize("name", THRUST)
+def test_first_coefficient_is_the_right_hand_side_with_thrusters(name):
+    """At random attitudes on both sides of the thrust law's branch cut (the azimuth
+    anywhere in (-pi, pi), so the tether's second axis takes both signs)."""
+    rng = np.random.default_rng(11)
+    problem = build(load_scenario(name))
+    a1, a2 = THRUST[name]
+    sides = set()
+    for _ in range(40):
+        values = {"dL": rng.uniform(-5, 5), a1: rng.uniform(-np.pi, np.pi),
+                  a2: rng.uniform(-1.2, 1.2), "dL_rate": rng.uniform(-1e-3, 1e-3),
+                  f"{a1}_rate": rng.uniform(-1e-4, 1e-4),
+                  f"{a2}_rate": rng.uniform(-1e-4, 1e-4)}
+        y0 = initial_offsets(problem.config, values, problem.l0, problem.omega,
+                             *problem.masses)
+        sides.add(np.cos(values[a1]) > 0.0)
+        f = np.empty(12)
+        rhs_relative(0.0, y0, problem.p, f)
+        X = np.zeros((3, 12))
+        X[0] = y0
+        taylor._jet(MODELS["relative"], X, np.zeros((3, taylor.NAUX)), 2, problem.p)
+        np.testing.assert_allclose(X[1], f, rtol=1e-13, atol=1e-15 * np.abs(f).max())
+    assert sides == {True, False}
+
+
+def _along_track_law(x, y, z, vx, vy, vz, lref, k1, k2, k3):
+    # Eq. 5.14, 5.21 from the angles: a = lref (K1 psi b1 - K2 phi' b3), phi = asin(z / L)
+    mp = pytest.importorskip("mpmath")
+    L = mp.sqrt(x * x + y * y + z * z)
+    psi, phi = mp.atan2(-x, y), mp.asin(z / L)
+    phi_rate = (vz * L - z * (x * vx + y * vy + z * vz) / L) / (L * L * mp.cos(phi))
+    b1 = (mp.cos(psi), mp.sin(psi), 0)
+    b3 = (mp.sin(psi) * mp.sin(phi), -mp.cos(psi) * mp.sin(phi), mp.cos(phi))
+    return [lref * (k1 * psi * b1[i] - k2 * phi_rate * b3[i]) for i in range(3)]
+
+
+def _orbit_normal_law(x, y, z, vx, vy, vz, lref, k1, k2, k3):
+    # Eq. 5.25-5.26 from the angles: a = lref (-K2 theta b1 + (K1 phi + K3 phi') b2),
+    # r = L (sin theta cos phi, -sin phi, cos theta cos phi)
+    mp = pytest.importorskip("mpmath")
+    L = mp.sqrt(x * x + y * y + z * z)
+    theta, phi = mp.atan2(x, z), mp.asin(-y / L)
+    phi_rate = -(vy * L - y * (x * vx + y * vy + z * vz) / L) / (L * L * mp.cos(phi))
+    b1 = (mp.cos(theta), 0, -mp.sin(theta))
+    b2 = (mp.sin(phi) * mp.sin(theta), mp.cos(phi), mp.sin(phi) * mp.cos(theta))
+    return [lref * (-k2 * theta * b1[i] + (k1 * phi + k3 * phi_rate) * b2[i])
+            for i in range(3)]
+
+
+@pytest.mark.parametrize("code, law", [(1.0, _along_track_law), (2.0, _orbit_normal_law)])
+def test_thrust_series_against_high_precision_taylor_coefficients(code, law):
+    """Orders 0..6 of the thrust acceleration along a random polynomial path r(tau),
+    with r' its derivative, against mpmath's Taylor coefficients (40 digits) of the law
+    written again from its angles and body axes, on both sides of the branch cut."""
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = 40
+    K = 6
+    rng = np.random.default_rng(int(code))
+    gains = (6.0, 2.0, 3.25)
+    prm = np.zeros(NPARAM)
+    prm[CONFIG] = code
+    prm[GAINS:GAINS + 3] = gains
+    lref = 1.25
+    second = 1 if code == 1.0 else 2               # the axis whose sign picks the side
+    for side in (1.0, -1.0):
+        C = rng.normal(size=(K + 2, 3))
+        C[0, second] = side * abs(C[0, second])
+
+        def path(t, d=0):
+            return [mp.fsum(mp.mpf(C[j, a]) * (j if d else 1) * t ** (j - d)
+                            for j in range(d, K + 2)) for a in range(3)]
+
+        A = np.zeros((K + 2, taylor.NAUX))
+        X = np.zeros((K + 2, 12))
+        A[:, taylor._R:taylor._R + 3] = C
+        A[:, taylor._L] = [float(c) for c in
+                           mp.taylor(lambda t: mp.norm(path(t)), 0, K + 1)]
+        X[0, 0:3] = C[0]                           # the state: craft 2 at the chief
+        c, caz, cel, crate = taylor.thrust_gains(prm)
+        for k in range(K + 1):
+            taylor._thrust_order(X, A, k, c, caz, cel, crate, lref)
+        got = A[:K + 1, taylor._T:taylor._T + 3]
+        want = np.array([[float(v) for v in mp.taylor(
+            lambda t: law(*path(t), *path(t, 1), lref, *gains)[i], 0, K)]
+            for i in range(3)]).T
+        scale = np.abs(want).max(axis=1)
+        assert (np.abs(got - want).max(axis=1) <= 2e-14 * scale).all(), (side, got - want)
+
+
+@pytest.mark.parametrize("name, p, runs", [
+    # measured 4.92, 4.97; 7.00, 7.04; 3.95, 3.98; 6.17, 6.09
+    ("along-track-regulation", 5, (24, 48, 96)), ("along-track-regulation", 7, (16, 32, 64)),
+    ("orbit-normal-regulation", 4, (24, 48, 96)), ("orbit-normal-regulation", 6, (24, 48, 96))])
+def test_order_of_convergence_with_the_thrust_laws(name, p, runs):
+    """Fixed steps against Verner's pair at rtol 1e-14 (the extended-precision reference
+    has no thrusters; the pair at 1e-13 and 1e-14 differ by 1.7e-16 here)."""
+    problem = build(load_scenario(name))
+    T = 3.0
+    ref = np.empty((2, 12))
+    status = engine._integrate_any(MODELS["relative"], problem.y0, problem.p,
+                                   np.array([0.0, T]), 1e-14, 1e-16, 0.0, 10**7, ref)[0]
+    assert status == 0
+    errors = [np.abs(taylor.propagate_fixed(MODELS["relative"], problem.y0, problem.p, p,
+                                            T / steps, steps) - ref[-1]).max()
+              for steps in runs]
+    assert min(errors) > 1e-14                  # above the reference's error
+    assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
+
+
+def _run(problem, y0, rtol, atol, kernel=engine.integrate):
+    out = np.empty((problem.tau.size, 12))
+    status, t_stop, steps = kernel(MODELS["relative"], y0, problem.p, problem.tau, rtol,
+                                   atol, 0.0, 10_000_000, out)
+    assert status == 0 and t_stop == problem.tau[-1]
+    return observe_nonlinear(problem, out), steps
+
+
+@pytest.mark.parametrize("name", THRUST)
+def test_thrust_scenarios_agree_with_the_pair(name):
+    """Three days of the built-in thrust scenarios by the series and by Verner's pair,
+    both at rtol 1e-13 (measured: along-track 4.3e-14 m, 1.6e-15 rad in 34 steps
+    against the pair's 110; orbit-normal 2.5e-14 m, 1.3e-15 rad in 24 steps)."""
+    problem = build(load_scenario(name))
+    assert engine.uses_series(MODELS["relative"], problem.p, problem.rtol)
+    series, steps = _run(problem, problem.y0, 1e-13, 1e-15)
+    pair, pair_steps = _run(problem, problem.y0, 1e-13, 1e-15, engine._integrate_any)
+    assert steps < 40 and pair_steps > 2 * steps
+    assert np.abs(series["L"] - pair["L"]).max() <= 5e-13
+    for a in THRUST[name]:
+        assert np.abs(series[a] - pair[a]).max() <= 2e-14, a
+
+
+@pytest.mark.parametrize("name", THRUST)
+def test_a_run_across_the_branch_cut_agrees_with_the_pair(name):
+    """The tether turned past the azimuth's cut at pi (from 3.0 rad at 3 rad/tau): atan2
+    jumps by 2 pi there, the series' step ends at the crossing and restarts on the other
+    branch. Against the pair at rtol 1e-15, which meets the jump by rejecting steps
+    (at 1e-13 the pair itself is off by 6.5e-12 m and 3.3e-11 m); measured 2.3e-13 m
+    and 2.8e-13 m."""
+    scn = load_scenario(name).replace({"simulation.duration": 20000.0,
+                                       "simulation.samples": 401})
+    problem = build(scn)
+    a1, a2 = THRUST[name]
+    values = {"dL": 0.0, a1: 3.0, a2: 0.1, "dL_rate": 0.0,
+              f"{a1}_rate": 3.0 * problem.omega, f"{a2}_rate": 0.0}
+    y0 = initial_offsets(problem.config, values, problem.l0, problem.omega, *problem.masses)
+    series, _ = _run(problem, y0, 1e-13, 1e-15)
+    pair, _ = _run(problem, y0, 1e-15, 1e-17, engine._integrate_any)
+    assert np.sum(np.abs(np.diff(series[a1])) > np.pi) == 1     # crossed once
+    assert np.abs(series["L"] - pair["L"]).max() <= 3e-12
+    for a in (a1, a2):
+        assert np.abs(np.angle(np.exp(1j * (series[a] - pair[a])))).max() <= 1e-13, a
 
 
 def test_order_follows_the_tolerance_as_heyoka_chooses_it():
@@ -170,9 +333,12 @@ def test_the_rule_sends_only_smooth_covered_runs_to_the_series():
                        "plasma.compensate": False}):
         p = build(load_scenario("radial-regulation").replace(overrides)).p
         assert engine.uses_series(relative, p, 5e-12), overrides
+    for name in THRUST:                                 # the thrust laws, at rest
+        assert engine.uses_series(relative, build(load_scenario(name)).p, 5e-12), name
     for name, overrides in (("radial-regulation", {"control.q_max": 2e-6}),
                             ("radial-expand", {}), ("along-track-srp", {}),
-                            ("orbit-normal-regulation", {})):
+                            ("orbit-normal-expand", {}),
+                            ("orbit-normal-regulation", {"control.q_max": 2e-6})):
         p = build(load_scenario(name).replace(overrides)).p
         assert not engine.uses_series(relative, p, 5e-12), name
 
@@ -236,7 +402,10 @@ def test_the_dataset_names_the_integrator_that_ran():
     assert radial.attrs["integrator"] == "Taylor series of order 15, Jorba-Zou step"
     normal = simulate_arrays(load_scenario("orbit-normal-regulation").replace(short),
                              model="nonlinear")
-    assert normal.attrs["integrator"].startswith("Verner 9(8)")
+    assert normal.attrs["integrator"] == "Taylor series of order 15, Jorba-Zou step"
+    srp = simulate_arrays(load_scenario("along-track-srp").replace(short),
+                          model="nonlinear")
+    assert srp.attrs["integrator"].startswith("Verner 9(8)")
     scipy = simulate_arrays(load_scenario("radial-regulation").replace(short),
                             model="nonlinear", engine="scipy")
     assert scipy.attrs["integrator"].startswith("scipy.integrate.solve_ivp")

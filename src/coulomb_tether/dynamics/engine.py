@@ -1,11 +1,12 @@
 """The propagation engine: Verner's 9(8) Runge-Kutta pair, adaptive, compiled with numba,
 and the rule that gives the runs it covers to the Taylor series (:mod:`.taylor`).
 
-Which method integrates a run (:func:`uses_series`): the charge-only relative
-equations (in vacuum or a plasma) and the linear model, at ``0 < rtol <=
-taylor.RTOL_MAX``, go to the Taylor series; every other run (thrusters, charge limit,
-reference profiles, perturbations, the inertial and time-varying linear models, and
-looser tolerances) to the pair below. The rule reads only the run's own model, parameters and tolerance,
+Which method integrates a run (:func:`uses_series`): the relative equations of a
+regulation without charge limit or perturbations (charge feedback, with or without the
+thrust laws, in vacuum or a plasma) and the linear model, at ``0 < rtol <=
+taylor.RTOL_MAX``, go to the Taylor series; every other run (charge limit, reference
+profiles, perturbations, the inertial and time-varying linear models, and looser
+tolerances) to the pair below. The rule reads only the run's own model, parameters and tolerance,
 so a run takes the same path, and gets the same bits, alone and in any ensemble.
 
 The method is Verner's "most efficient" 9(8) pair (:mod:`.tableaus`, checked against
@@ -47,8 +48,8 @@ import numpy as np
 from numba import njit, prange
 
 from . import taylor
-from .equations import (LANES, MODELS, charge_only, distance, lean, rhs, rhs_linear,
-                        rhs_relative_lanes)
+from .equations import (LANES, MODELS, distance, lean, rhs, rhs_linear, rhs_relative_lanes,
+                        unlimited_regulation)
 from .layout import NLEAN
 from .tableaus import N_STAGES, N_STAGES_DENSE, verner98
 
@@ -331,12 +332,12 @@ def uses_series(model, p, rtol):
     """True when a run of ``model`` with parameters ``p`` at relative tolerance
     ``rtol`` is integrated by Taylor series (:mod:`.taylor`), else by Verner's pair.
 
-    The rule: the series for the smooth models it covers (the charge-only relative
-    equations in vacuum or plasma, :func:`~.equations.charge_only`, and the linear
-    model) at ``rtol <= taylor.RTOL_MAX``; the pair for every other run, and for looser
-    tolerances.
+    The rule: the series for the models it covers (the relative equations of a
+    regulation in vacuum or plasma, with or without thrusters,
+    :func:`~.equations.unlimited_regulation`, and the linear model) at ``rtol <=
+    taylor.RTOL_MAX``; the pair for every other run, and for looser tolerances.
     """
-    return taylor.covers(model, p, rtol, model == _RELATIVE and charge_only(p))
+    return taylor.covers(model, p, rtol, model == _RELATIVE and unlimited_regulation(p))
 
 
 @njit(cache=True, error_model="numpy")

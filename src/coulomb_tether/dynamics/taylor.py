@@ -1,4 +1,5 @@
-"""The Taylor-series engine: the charge-only equations and the linear model, to any order.
+"""The Taylor-series engine: the relative equations about a constant reference (charge
+feedback, with or without the thrust laws) and the linear model, to any order.
 
 Each step expands the solution about the current state in its Taylor series, to order
 ``p``, by automatic differentiation of the right-hand side: every intermediate
@@ -18,20 +19,26 @@ norms over the state). ``s = max(|x_0|, atol / rtol)`` mixes the tolerances: rel
 to the state where it is larger than atol/rtol, absolute below. A step is never
 rejected: the rule sets it before it is taken.
 
-Why it is the engine of the charge-only runs: on W1 of ``benchmarks/README.md`` it
+Why it is the engine of these runs: on W1 of ``benchmarks/README.md`` it
 takes 86 steps of order 15 at the default tolerance, where Verner's 9(8) pair takes
 164 steps of 20 evaluations, and its 2,001 samples cost one polynomial each. The
 recurrences are written with several independent sums in each loop, so that a single
 run keeps the processor's pipelines full; each run is computed alone, so an ensemble
 gives every run the bits it gets alone.
 
-Covered: the charge-only relative equations (:func:`~.equations.charge_only`: charge
-control about a constant reference, no limit, no thrusters or perturbations; in vacuum
-or in a plasma, either screening law, with or without the controller's compensation)
-and the constant-coefficient linear model. Everything else (charge saturation and
-thrust laws, whose kinks a series does not see; reference profiles, perturbations)
-stays on the Runge-Kutta engine (:mod:`.engine`, whose :func:`~.engine.integrate_batch`
-dispatches).
+Covered: the relative equations of a regulation (:func:`~.equations.unlimited_regulation`:
+charge control about a constant reference, no limit, no perturbations; in vacuum or in
+a plasma, either screening law, with or without the controller's compensation; with
+the along-track or orbit-normal thrust law or without thrusters) and the
+constant-coefficient linear model. Everything else (charge saturation, whose kink a
+series does not see; reference profiles, perturbations) stays on the Runge-Kutta
+engine (:mod:`.engine`, whose :func:`~.engine.integrate_batch` dispatches).
+
+The thrust laws' azimuth is an atan2, which jumps by 2 pi across its branch cut where
+the series (the integral of its rate) runs on: a step that would cross the cut is
+shortened to the crossing (found by bisecting the series, as a contact is), so the
+next step restarts from atan2 on the other side. The singular states (L = 0, or the
+tether along the laws' polar axis, rho = 0) give non-finite coefficients: status 2.
 
 Status codes are the engine's (:data:`coulomb_tether.dynamics.engine.STATUS`).
 """
@@ -43,7 +50,8 @@ from numba import njit
 
 from ..screening import screening_factor
 from .equations import distance
-from .layout import C1, C2, COMPENSATE, INV_DEBYE, L_REF, Q_REF, RN, W1, W2, YUKAWA
+from .layout import (C1, C2, COMPENSATE, CONFIG, GAINS, INV_DEBYE, L_REF, Q_REF, RN, W1,
+                     W2, YUKAWA)
 
 #: model codes the series covers (:data:`~.equations.MODELS`)
 RELATIVE, LINEAR = 0, 2
@@ -73,8 +81,26 @@ _DM = 18        # k M_k
 _E = 19         # exp(-L / lambda_d) (plasma)
 _F = 20         # the screening factor f(L / lambda_d) (plasma)
 _QF = 21        # Q f: the charge the force sees (Q itself in vacuum)
+# the thrust laws (:func:`_thrust_order`), in the frame u of :func:`_thrust_axes`
+_U = 22         # 22..24: u
+_P2 = 25        # rho^2 = u1^2 + u2^2
+_IR = 26        # 1 / rho
+_IR2 = 27       # 1 / rho^2
+_IL = 28        # 1 / L
+_J = 29         # 1 / (rho L)
+_W = 30         # u1 u2' - u1' u2 (rho^2 times the azimuth rate)
+_AZ = 31        # the azimuth atan2(-u1, u2)
+_N = 32         # rho^2 u3' - u3 (rho^2)' / 2 (rho L^2 times the elevation rate)
+_NL = 33        # N / L
+_EL = 34        # the elevation atan2(u3, rho)
+_ELD = 35       # the elevation rate
+_H = 36         # c_el el + c_rate el' (the thrust along the elevation axis / l_ref)
+_G = 37         # c_az az / rho
+_B = 38         # H / (rho L)
+_BU = 39        # B u3
+_T = 40         # 40..42: the thrust acceleration in Hill axes
 #: columns of the auxiliary series of :func:`jet_relative`
-NAUX = 22
+NAUX = 43
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -84,14 +110,15 @@ def order(rtol):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
-def covers(model, p, rtol, charge_only_run):
+def covers(model, p, rtol, regulation_run):
     """True when the series integrates a run of ``model`` with parameters ``p``.
 
-    ``charge_only_run`` is :func:`~.equations.charge_only` of ``p`` (the caller has it).
+    ``regulation_run`` is :func:`~.equations.unlimited_regulation` of ``p`` (the caller
+    has it).
     """
     if not 0.0 < rtol <= RTOL_MAX:      # (rtol = 0, pure absolute: the pair)
         return False
-    return model == LINEAR or (model == RELATIVE and charge_only_run)
+    return model == LINEAR or (model == RELATIVE and regulation_run)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -106,24 +133,178 @@ def _gravity_start(X, A, o, c, Rn):
     A[0, _CA + c] = q * (s * s + s + 1.0) / ((s + 1.0) * s * s * s)
 
 
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _thrust_axes(code):
+    """The frame in which both thrust laws read alike: ``u_j = s_j r[i_j]``.
+
+    Returns ``(i1, i2, i3, s1, s2, s3)``. In u the law is, for both configurations,
+
+        a_u = c_az az (u2, -u1, 0) / rho + (c_el el + c_rate el') (-u1 u3, -u2 u3, rho^2) / (rho L)
+
+    times l_ref, with rho^2 = u1^2 + u2^2, the azimuth az = atan2(-u1, u2) and the
+    elevation el = atan2(u3, rho). Along-track (code 1, Eq. 5.14, 5.21): u = r, az = psi,
+    el = phi, the first term F1 b1 and the second -F3 b3 of
+    :func:`~coulomb_tether.configurations.along_track.thrust_law`. Orbit-normal (code
+    2, Eq. 5.25-5.26): u = (-x, z, -y), az = theta, el = phi, and the two terms are
+    -(-f1 b1) and -(f2 b2) of
+    :func:`~coulomb_tether.configurations.orbit_normal.thrust_law` in u (whose unit
+    vectors are those of the along-track law up to sign). The map is a signed
+    permutation, so a[i_j] = s_j a_u[j].
+    """
+    if code == 1.0:
+        return 0, 1, 2, 1.0, 1.0, 1.0
+    return 0, 2, 1, -1.0, 1.0, -1.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def thrust_gains(prm):
+    """``(code, c_az, c_el, c_rate)`` of the thrust law of ``prm`` in the frame of
+    :func:`_thrust_axes` (per unit l_ref); code 0: no thrusters."""
+    code = prm[CONFIG]
+    k1, k2, k3 = prm[GAINS], prm[GAINS + 1], prm[GAINS + 2]
+    if code == 1.0:
+        return code, k1, 0.0, -k2           # F1 = K1~ psi, F3 = -K2~ phi'
+    if code == 2.0:
+        return code, k2, -k1, -k3           # f1 = -K2~ theta, f2 = K1~ phi + K3~ phi'
+    return 0.0, 0.0, 0.0, 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _azimuth(y, code):
+    """The thrust law's azimuth atan2(-u1, u2) at the state ``y``: the angle the law
+    takes at a step's start, and whose 2 pi jump marks its branch cut."""
+    i1, i2, _, s1, s2, _ = _thrust_axes(code)
+    return math.atan2(-s1 * (y[i1] - y[6 + i1]), s2 * (y[i2] - y[6 + i2]))
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def _thrust_order(X, A, k, code, caz, cel, crate, lref):
+    """Coefficient ``k`` of the thrust acceleration into ``A[k, _T:_T + 3]``.
+
+    Called by :func:`jet_relative` at order k, once r is known to order k + 1
+    (``A[:k + 2, _R:_R + 3]``) and L to order k + 1; its rate is the velocity
+    difference, r' = sum (j+1) r_{j+1} tau^j. Everything follows from u
+    (:func:`_thrust_axes`) and L by the recurrences of its operations:
+
+    - rho^2 = u1^2 + u2^2 to order k + 1 (a Cauchy sum), so (rho^2)' is known to k;
+    - 1/rho = (rho^2)^(-1/2) by the power recurrence, k w0 v_k = -sum_{j<k} (k + j) / 2
+      w_{k-j} v_j; 1/rho^2 and 1/L by the reciprocal one, v_k = -sum_{j<k} w_{k-j} v_j / w0;
+    - the azimuth az = atan2(-u1, u2) by its derivative, az' = (u1 u2' - u1' u2) / rho^2,
+      whose numerator collapses to W_k = sum_{i<=k+1} (k + 1 - 2i) u1_i u2_{k+1-i};
+    - the elevation el = atan2(u3, rho): el' = (rho^2 u3' - u3 (rho^2)' / 2) / (rho L^2),
+      whose numerator is N_k = sum_{i<=k+1} (k + 1 - 3i/2) rho^2_i u3_{k+1-i};
+    - az and el to order k + 1 from their rates at order k (x_{k+1} = x'_k / (k+1)),
+      their order 0 from atan2 at the state (:func:`_azimuth`), so a series restarts
+      on the branch of the step's start;
+    - the products of the law, then l_ref, a constant factor, in one place.
+    """
+    m = k + 1
+    i1, i2, i3, s1, s2, s3 = _thrust_axes(code)
+    if k == 0:
+        u1 = s1 * A[0, _R + i1]
+        u2 = s2 * A[0, _R + i2]
+        u3 = s3 * A[0, _R + i3]
+        A[0, _U] = u1
+        A[0, _U + 1] = u2
+        A[0, _U + 2] = u3
+        rho2 = u1 * u1 + u2 * u2
+        rho = math.sqrt(rho2)
+        A[0, _P2] = rho2
+        A[0, _IR] = 1.0 / rho
+        A[0, _IR2] = 1.0 / rho2
+        A[0, _IL] = 1.0 / A[0, _L]
+        A[0, _AZ] = _azimuth(X[0], code)
+        A[0, _EL] = math.atan2(u3, rho)
+    A[m, _U] = s1 * A[m, _R + i1]
+    A[m, _U + 1] = s2 * A[m, _R + i2]
+    A[m, _U + 2] = s3 * A[m, _R + i3]
+    sp = 0.0
+    for i in range(m + 1):
+        sp += A[i, _U] * A[m - i, _U] + A[i, _U + 1] * A[m - i, _U + 1]
+    A[m, _P2] = sp
+    if k >= 1:
+        sr = 0.0
+        sr2 = 0.0
+        sl = 0.0
+        for j in range(k):
+            d = k - j
+            sr += (k + j) * A[d, _P2] * A[j, _IR]
+            sr2 += A[d, _P2] * A[j, _IR2]
+            sl += A[d, _L] * A[j, _IL]
+        A[k, _IR] = -sr / (2.0 * k * A[0, _P2])
+        A[k, _IR2] = -sr2 / A[0, _P2]
+        A[k, _IL] = -sl / A[0, _L]
+    sw = 0.0
+    sn = 0.0
+    for i in range(m + 1):
+        sw += (m - 2.0 * i) * A[i, _U] * A[m - i, _U + 1]
+        sn += (m - 1.5 * i) * A[i, _P2] * A[m - i, _U + 2]
+    A[k, _W] = sw
+    A[k, _N] = sn
+    sj = 0.0
+    saz = 0.0
+    snl = 0.0
+    for i in range(k + 1):
+        sj += A[i, _IR] * A[k - i, _IL]
+        saz += A[i, _W] * A[k - i, _IR2]
+        snl += A[i, _N] * A[k - i, _IL]
+    A[k, _J] = sj
+    A[k, _NL] = snl
+    A[m, _AZ] = saz / m
+    sel = 0.0
+    for i in range(k + 1):
+        sel += A[i, _NL] * A[k - i, _J]
+    A[k, _ELD] = sel
+    A[m, _EL] = sel / m
+    A[k, _H] = cel * A[k, _EL] + crate * sel
+    sg = 0.0
+    sb = 0.0
+    for i in range(k + 1):
+        sg += A[i, _AZ] * A[k - i, _IR]
+        sb += A[i, _H] * A[k - i, _J]
+    A[k, _G] = caz * sg
+    A[k, _B] = sb
+    sbu = 0.0
+    for i in range(k + 1):
+        sbu += A[i, _B] * A[k - i, _U + 2]
+    A[k, _BU] = sbu
+    a1 = 0.0
+    a2 = 0.0
+    a3 = 0.0
+    for i in range(k + 1):
+        g = A[i, _G]
+        bu = A[i, _BU]
+        a1 += g * A[k - i, _U + 1] - bu * A[k - i, _U]
+        a2 += -g * A[k - i, _U] - bu * A[k - i, _U + 1]
+        a3 += A[i, _B] * A[k - i, _P2]
+    # l_ref is the run's constant reference here; a moving one makes this a product
+    A[k, _T + i1] = s1 * (lref * a1)
+    A[k, _T + i2] = s2 * (lref * a2)
+    A[k, _T + i3] = s3 * (lref * a3)
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
 def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
-                 fref=1.0):
-    """Taylor coefficients 1..p of the charge-only relative equations into ``X``.
+                 fref=1.0, thrust=0.0, caz=0.0, cel=0.0, crate=0.0):
+    """Taylor coefficients 1..p of the relative equations about a constant reference
+    into ``X``.
 
     ``X`` (p + 1, 12) holds the state in row 0 (``[rho1, rho1', rho2, rho2']``); row
     k receives the coefficient of tau^k. ``A`` (p + 1, :data:`NAUX`) receives the auxiliary
     series. Parameters as in :func:`~.equations.rhs_relative_lanes`; in a plasma,
     ``inv`` = L0 / lambda_d, ``yukawa`` the screening law, and ``fref`` the screening
     factor at the reference that the controller divides its charge by (1 when it does
-    not compensate). The screening exp(-inv L) follows from E' = -inv L' E.
+    not compensate). The screening exp(-inv L) follows from E' = -inv L' E. ``thrust``
+    is the thrust law's code (``p[CONFIG]``, 0: none) and ``caz, cel, crate`` its gains
+    (:func:`thrust_gains`); its series is :func:`_thrust_order`'s.
 
     The positions are one order ahead of the velocities (x_{k+1} = v_k / (k+1)), so
     L is known to order k+1 when the accelerations of order k are formed, and the
     range rate is L' = sum (j+1) L_{j+1} tau^j: no division by L for it.
 
-    These are the equations of :func:`~.equations.rhs_relative` (lean path: Eq. 4.48
-    in the Encke form, the charge law of Eq. 4.18) written as series: a change to the
+    These are the equations of :func:`~.equations.rhs_relative` (Eq. 4.48 in the
+    Encke form, the charge law of Eq. 4.18, the thrust laws of Eq. 5.14, 5.21 and
+    5.25-5.26 with the weights w1, -w2 of the Coulomb force) written as series: a change to the
     physics there must be made here too. ``tests/test_taylor.py`` holds the first
     coefficient equal to the right-hand side, and the order of the series against
     the extended-precision reference.
@@ -255,6 +436,8 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
             A[k, _QF] = sg
         else:
             A[k, _QF] = A[k, _Q]
+        if thrust != 0.0:
+            _thrust_order(X, A, k, thrust, caz, cel, crate, lref)
         # s = Q L^-3, the Coulomb term s r and the gravity (1 - s^-3) rho of both craft
         sq = 0.0
         fx = 0.0
@@ -294,8 +477,12 @@ def jet_relative(X, A, p, Rn, w1, w2, qref, g1, g2, lref, inv=0.0, yukawa=False,
         gbx += cb * X[0, 6]
         gby += cb * X[0, 7]
         gbz += cb * X[0, 8]
-        # rho'' = 2 e_z x rho' (in plane) + rho (in plane) + g + w s r; the in-plane
-        # -rho of the gravity difference cancels the centrifugal +rho exactly
+        # the thrust joins the Coulomb term, as in rhs_relative (zero without thrusters)
+        fx += A[k, _T]
+        fy += A[k, _T + 1]
+        fz += A[k, _T + 2]
+        # rho'' = 2 e_z x rho' (in plane) + rho (in plane) + g + w (s r + a_T); the
+        # in-plane -rho of the gravity difference cancels the centrifugal +rho exactly
         X[m, 3] = (2.0 * X[k, 4] + Rn * ca + gax + w1 * fx) * ik
         X[m, 4] = (-2.0 * X[k, 3] + gay + w1 * fy) * ik
         X[m, 5] = (gaz - X[k, 2] + w1 * fz) * ik
@@ -327,8 +514,9 @@ def _jet(model, X, A, p, prm):
         fref = 1.0
         if inv != 0.0 and prm[COMPENSATE] != 0.0:
             fref = screening_factor(prm[L_REF] * inv, yukawa)
+        code, caz, cel, crate = thrust_gains(prm)
         jet_relative(X, A, p, prm[RN], prm[W1], prm[W2], prm[Q_REF], prm[C1], prm[C2],
-                     prm[L_REF], inv, yukawa, fref)
+                     prm[L_REF], inv, yukawa, fref, code, caz, cel, crate)
     else:
         jet_linear(X, p, prm)
 
@@ -430,6 +618,7 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     for i in range(n):
         X[0, i] = y0[i]
     collisions = contact > 0.0 and n >= 9
+    code = prm[CONFIG] if model == RELATIVE else 0.0
     shrink = math.exp(-2.0 - _SAFETY_EXP / (p - 1))
     floor = atol / rtol
     e1 = 1.0 / (p - 1)
@@ -464,6 +653,22 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
                 finite = False
         if not finite:
             return 2, t, steps
+        if code != 0.0 and abs(_azimuth(y, code) - A[0, _AZ]) > math.pi:
+            # the thrust law's azimuth (atan2) jumps by 2 pi here and its series does
+            # not: the step ends just past the cut, and the next one restarts there
+            # on atan2's other branch
+            lo, hi = 0.0, h
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                _horner(X, p, n, mid, ym)
+                if abs(_azimuth(ym, code) - A[0, _AZ]) > math.pi:
+                    hi = mid
+                else:
+                    lo = mid
+            if hi < h:
+                h = hi
+                last = False
+                _horner(X, p, n, h, y)
         steps += 1
         t_new = t_end if last else t + h
         t_lim = t_new
