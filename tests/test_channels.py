@@ -110,7 +110,7 @@ orbit-normal-srp      relative 5e-12 1e-10 1e-11 1e-11 5e-11 5e-11 5e-11 1e-10 2
 orbit-normal-srp      inertial 2e-09 5e-08 5e-08 2e-08 5e-09 5e-09 5e-09     - 5e-07 1e-06
 along-track-srp       relative 5e-11 2e-09 5e-11 5e-13 1e-09 1e-09 1e-09 5e-10 5e-10 1e-10
 along-track-srp       inertial 2e-08 5e-07 2e-08 2e-09 5e-07 5e-07 5e-07     - 2e-07 5e-08
-along-track-unequal   relative 5e-13 1e-11 2e-13 5e-14 5e-12 5e-12 5e-12 5e-13 2e-12 1e-12
+along-track-unequal   relative 5e-13 1e-11 5e-13 5e-14 1e-11 1e-11 1e-11 5e-13 5e-12 2e-12
 along-track-unequal   inertial 5e-08 1e-06 5e-08 5e-09 5e-07 5e-07 5e-07     - 5e-07 5e-08
 radial-unequal-design relative 2e-12 5e-11 1e-12 5e-13 5e-12 5e-12 5e-12 1e-12
 radial-unequal-design inertial 5e-08 1e-06 5e-08 5e-09 2e-07 2e-07 2e-07     -

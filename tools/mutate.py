@@ -339,8 +339,10 @@ MUTANTS = [
            "a2 += g * A[k - i, _U] - bu * A[k - i, _U + 1]", THRUST),
     Mutant("taylor-thrust-assembly-u3", TS, "a3 += A[i, _B] * A[k - i, _P2]",
            "a3 += A[i, _BU] * A[k - i, _P2]", THRUST),
+    # (the signs of u1 and u3 are a symmetry of the law, reflections that map it onto
+    # itself: only u2's sign, which moves the azimuth by pi, is a mutant)
     Mutant("taylor-thrust-frame", TS, "return 0, 2, 1, -1.0, 1.0, -1.0",
-           "return 0, 2, 1, 1.0, 1.0, -1.0", THRUST),
+           "return 0, 2, 1, -1.0, -1.0, -1.0", THRUST),
     Mutant("taylor-thrust-gains", TS, "return code, k2, -k1, -k3",
            "return code, k2, -k1, k3", THRUST),
     Mutant("taylor-thrust-weight", TS, "        fx += A[k, _T]\n",

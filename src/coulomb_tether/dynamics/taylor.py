@@ -525,7 +525,8 @@ def _jet(model, X, A, p, prm):
 def propagate_fixed(model, y0, prm, p, h, steps):
     """The state after ``steps`` steps of fixed size ``h`` with the series of order
     ``p``: the method without its step rule, for measuring its order of convergence
-    (the same coefficients and polynomial evaluation as :func:`integrate_run`)."""
+    (the same coefficients and polynomial evaluation as :func:`integrate_run`, without
+    its event at the thrust laws' branch cut: a fixed step must not cross it)."""
     n = y0.size
     X = np.zeros((p + 1, n))
     A = np.zeros((p + 1, NAUX))
