@@ -1,5 +1,4 @@
-"""The Taylor-series engine: the relative equations without thrusters and the linear
-models, to any order.
+"""The Taylor-series engine: the relative equations and the linear models, to any order.
 
 Each step expands the solution about the current state in its Taylor series, to order
 ``p``, by automatic differentiation of the right-hand side: every intermediate
@@ -20,7 +19,7 @@ norms over the state). ``s = max(|x_0|, atol / rtol)`` mixes the tolerances: rel
 to the state where it is larger than atol/rtol, absolute below. A step is never
 rejected: the rule sets it before it is taken.
 
-Why it is the engine of the charge-only runs: on W1 of ``benchmarks/README.md`` it
+Why it is the engine of these runs: on W1 of ``benchmarks/README.md`` it
 takes 86 steps of order 15 at the default tolerance, where Verner's 9(8) pair takes
 164 steps of 20 evaluations, and its 2,001 samples cost one polynomial each. The
 recurrences are written with several independent sums in each loop, so that a single
@@ -30,7 +29,9 @@ gives every run the bits it gets alone.
 Covered: the relative equations without thrusters (charge control in vacuum or in a
 plasma, either screening law, with or without the controller's compensation; about a
 constant, ramp or smooth reference, with or without feedforward; the inertially fixed
-perturbations; the charge limit), the constant-coefficient linear model, and the
+perturbations; the charge limit), the along-track and orbit-normal thrust laws in a
+regulation about a constant reference without charge limit or perturbations
+(:func:`~.equations.unlimited_regulation`), the constant-coefficient linear model, and the
 linear model about a moving reference (:func:`jet_ltv`: its coefficients are monomials
 in L_ref, L_ref', L_ref'', with its thrusters, charge limit and rotating disturbance).
 The time enters through the reference (a ramp is linear between its corners, the smooth
@@ -40,9 +41,15 @@ corners, and a crossing of the charge limit, found on the polynomial of the uncl
 charge and bisected as a contact is; on a clipped branch the charge is the constant
 +-q_max (the linear model's charge input then a series of the reference alone), and
 with a limit set the step also stays inside the unclipped charge's own radius of
-convergence (a clipped state does not see the reference moving Q). The nonlinear
-thrust laws stay on the Runge-Kutta engine (:mod:`.engine`, whose
-:func:`~.engine.integrate_batch` dispatches).
+convergence (a clipped state does not see the reference moving Q). The thrust runs
+with a moving reference, the limit or perturbations stay on the Runge-Kutta engine
+(:mod:`.engine`, whose :func:`~.engine.integrate_batch` dispatches).
+
+The thrust laws' azimuth is an atan2, which jumps by 2 pi across its branch cut where
+the series (the integral of its rate) runs on: a step that would cross the cut is
+shortened to the crossing (found by bisecting the series, as a contact is), so the
+next step restarts from atan2 on the other side. The singular states (L = 0, or the
+tether along the laws' polar axis, rho = 0) give non-finite coefficients: status 2.
 
 Status codes are the engine's (:data:`coulomb_tether.dynamics.engine.STATUS`).
 """
@@ -55,8 +62,8 @@ from numba import njit
 from ..control import reference_charge
 from ..profiles import _sech2, reference_state
 from ..screening import screening_factor
-from .equations import distance
-from .layout import (C1, C2, COMPENSATE, CONFIG, FEEDFORWARD, INV_DEBYE, NPARAM,
+from .equations import distance, unlimited_regulation
+from .layout import (C1, C2, COMPENSATE, CONFIG, FEEDFORWARD, GAINS, INV_DEBYE, NPARAM,
                      PERTURB1, PERTURB2, Q_MAX, Q_REF, REF_KIND, REF_RATE, REF_SIG0,
                      REF_SIG1, REF_T0, REF_T1, RN, W1, W2, YUKAWA)
 from .ltv import H_DA, H_IDL, H_IDR, H_L0, H_M, H_NB, HEADER, _basis
@@ -102,8 +109,26 @@ _FR = 30        # the screening factor at L_ref, which the controller divides by
 _TH = 31        # 31, 32: tanh of the smooth profile's two transitions
 _SH = 33        # 33, 34: their sech^2
 _EP = 35        # 35..40: the perturbing accelerations of craft 1 and 2 in Hill axes
+# the thrust laws (:func:`_thrust_order`), in the frame u of :func:`_thrust_axes`
+_U = 41         # 41..43: u
+_P2 = 44        # rho^2 = u1^2 + u2^2
+_IR = 45        # 1 / rho
+_IR2 = 46       # 1 / rho^2
+_IL = 47        # 1 / L
+_J = 48         # 1 / (rho L)
+_W = 49         # u1 u2' - u1' u2 (rho^2 times the azimuth rate)
+_AZ = 50        # the azimuth atan2(-u1, u2)
+_N = 51         # rho^2 u3' - u3 (rho^2)' / 2 (rho L^2 times the elevation rate)
+_NL = 52        # N / L
+_EL = 53        # the elevation atan2(u3, rho)
+_ELD = 54       # the elevation rate
+_H = 55         # c_el el + c_rate el' (the thrust along the elevation axis / l_ref)
+_GA = 56        # c_az az / rho
+_B = 57         # H / (rho L)
+_BU = 58        # B u3
+_T = 59         # 59..61: the thrust acceleration in Hill axes
 #: columns of the auxiliary series of :func:`jet_relative`
-NAUX = 41
+NAUX = 62
 #: the charge is at its limit when |Q| is within this fraction of q_max of it: the
 #: branch then follows the direction Q moves in (a step ended at a crossing lands
 #: there, within the series' accuracy)
@@ -122,12 +147,14 @@ def order(rtol):
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
 def covers(model, p, rtol):
     """True when the series integrates a run of ``model`` with parameters ``p``: the
-    linear models (constant, or about a moving reference with any thrusters), and the
+    linear models (constant, or about a moving reference with any thrusters), the
     relative equations without thrusters (any reference profile, charge limit,
-    perturbation or plasma), at ``0 < rtol <=`` :data:`RTOL_MAX`."""
+    perturbation or plasma) and with the thrust laws in an
+    :func:`~.equations.unlimited_regulation`, at ``0 < rtol <=`` :data:`RTOL_MAX`."""
     if not 0.0 < rtol <= RTOL_MAX:      # (rtol = 0, pure absolute: the pair)
         return False
-    return model == LINEAR or model == LTV or (model == RELATIVE and p[CONFIG] == 0.0)
+    return model == LINEAR or model == LTV or (
+        model == RELATIVE and (p[CONFIG] == 0.0 or unlimited_regulation(p)))
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -140,6 +167,156 @@ def _gravity_start(X, A, o, c, Rn):
     A[0, _UA + c] = 1.0 / (s * s * s)
     # 1 - s^-3 without cancellation (as :func:`.equations.gravity_difference`)
     A[0, _CA + c] = q * (s * s + s + 1.0) / ((s + 1.0) * s * s * s)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _thrust_axes(code):
+    """The frame in which both thrust laws read alike: ``u_j = s_j r[i_j]``.
+
+    Returns ``(i1, i2, i3, s1, s2, s3)``. In u the law is, for both configurations,
+
+        a_u = c_az az (u2, -u1, 0) / rho + (c_el el + c_rate el') (-u1 u3, -u2 u3, rho^2) / (rho L)
+
+    times l_ref, with rho^2 = u1^2 + u2^2, the azimuth az = atan2(-u1, u2) and the
+    elevation el = atan2(u3, rho). Along-track (code 1, Eq. 5.14, 5.21): u = r, az = psi,
+    el = phi, the first term F1 b1 and the second -F3 b3 of
+    :func:`~coulomb_tether.configurations.along_track.thrust_law`. Orbit-normal (code
+    2, Eq. 5.25-5.26): u = (-x, z, -y), az = theta, el = phi, and the two terms are
+    -(-f1 b1) and -(f2 b2) of
+    :func:`~coulomb_tether.configurations.orbit_normal.thrust_law` in u (whose unit
+    vectors are those of the along-track law up to sign). The map is a signed
+    permutation, so a[i_j] = s_j a_u[j].
+    """
+    if code == 1.0:
+        return 0, 1, 2, 1.0, 1.0, 1.0
+    return 0, 2, 1, -1.0, 1.0, -1.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def thrust_gains(prm):
+    """``(code, c_az, c_el, c_rate)`` of the thrust law of ``prm`` in the frame of
+    :func:`_thrust_axes` (per unit l_ref); code 0: no thrusters."""
+    code = prm[CONFIG]
+    k1, k2, k3 = prm[GAINS], prm[GAINS + 1], prm[GAINS + 2]
+    if code == 1.0:
+        return code, k1, 0.0, -k2           # F1 = K1~ psi, F3 = -K2~ phi'
+    if code == 2.0:
+        return code, k2, -k1, -k3           # f1 = -K2~ theta, f2 = K1~ phi + K3~ phi'
+    return 0.0, 0.0, 0.0, 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _azimuth(y, code):
+    """The thrust law's azimuth atan2(-u1, u2) at the state ``y``: the angle the law
+    takes at a step's start, and whose 2 pi jump marks its branch cut."""
+    i1, i2, _, s1, s2, _ = _thrust_axes(code)
+    return math.atan2(-s1 * (y[i1] - y[6 + i1]), s2 * (y[i2] - y[6 + i2]))
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def _thrust_order(X, A, k, code, caz, cel, crate, lref):
+    """Coefficient ``k`` of the thrust acceleration into ``A[k, _T:_T + 3]``.
+
+    Called by :func:`jet_relative` at order k, once r is known to order k + 1
+    (``A[:k + 2, _R:_R + 3]``) and L to order k + 1; its rate is the velocity
+    difference, r' = sum (j+1) r_{j+1} tau^j. Everything follows from u
+    (:func:`_thrust_axes`) and L by the recurrences of its operations:
+
+    - rho^2 = u1^2 + u2^2 to order k + 1 (a Cauchy sum), so (rho^2)' is known to k;
+    - 1/rho = (rho^2)^(-1/2) by the power recurrence, k w0 v_k = -sum_{j<k} (k + j) / 2
+      w_{k-j} v_j; 1/rho^2 and 1/L by the reciprocal one, v_k = -sum_{j<k} w_{k-j} v_j / w0;
+    - the azimuth az = atan2(-u1, u2) by its derivative, az' = (u1 u2' - u1' u2) / rho^2,
+      whose numerator collapses to W_k = sum_{i<=k+1} (k + 1 - 2i) u1_i u2_{k+1-i};
+    - the elevation el = atan2(u3, rho): el' = (rho^2 u3' - u3 (rho^2)' / 2) / (rho L^2),
+      whose numerator is N_k = sum_{i<=k+1} (k + 1 - 3i/2) rho^2_i u3_{k+1-i};
+    - az and el to order k + 1 from their rates at order k (x_{k+1} = x'_k / (k+1)),
+      their order 0 from atan2 at the state (:func:`_azimuth`), so a series restarts
+      on the branch of the step's start;
+    - the products of the law, then l_ref, a constant factor, in one place.
+    """
+    m = k + 1
+    i1, i2, i3, s1, s2, s3 = _thrust_axes(code)
+    if k == 0:
+        u1 = s1 * A[0, _R + i1]
+        u2 = s2 * A[0, _R + i2]
+        u3 = s3 * A[0, _R + i3]
+        A[0, _U] = u1
+        A[0, _U + 1] = u2
+        A[0, _U + 2] = u3
+        rho2 = u1 * u1 + u2 * u2
+        rho = math.sqrt(rho2)
+        A[0, _P2] = rho2
+        A[0, _IR] = 1.0 / rho
+        A[0, _IR2] = 1.0 / rho2
+        A[0, _IL] = 1.0 / A[0, _L]
+        A[0, _AZ] = _azimuth(X[0], code)
+        A[0, _EL] = math.atan2(u3, rho)
+    A[m, _U] = s1 * A[m, _R + i1]
+    A[m, _U + 1] = s2 * A[m, _R + i2]
+    A[m, _U + 2] = s3 * A[m, _R + i3]
+    sp = 0.0
+    for i in range(m + 1):
+        sp += A[i, _U] * A[m - i, _U] + A[i, _U + 1] * A[m - i, _U + 1]
+    A[m, _P2] = sp
+    if k >= 1:
+        sr = 0.0
+        sr2 = 0.0
+        sl = 0.0
+        for j in range(k):
+            d = k - j
+            sr += (k + j) * A[d, _P2] * A[j, _IR]
+            sr2 += A[d, _P2] * A[j, _IR2]
+            sl += A[d, _L] * A[j, _IL]
+        A[k, _IR] = -sr / (2.0 * k * A[0, _P2])
+        A[k, _IR2] = -sr2 / A[0, _P2]
+        A[k, _IL] = -sl / A[0, _L]
+    sw = 0.0
+    sn = 0.0
+    for i in range(m + 1):
+        sw += (m - 2.0 * i) * A[i, _U] * A[m - i, _U + 1]
+        sn += (m - 1.5 * i) * A[i, _P2] * A[m - i, _U + 2]
+    A[k, _W] = sw
+    A[k, _N] = sn
+    sj = 0.0
+    saz = 0.0
+    snl = 0.0
+    for i in range(k + 1):
+        sj += A[i, _IR] * A[k - i, _IL]
+        saz += A[i, _W] * A[k - i, _IR2]
+        snl += A[i, _N] * A[k - i, _IL]
+    A[k, _J] = sj
+    A[k, _NL] = snl
+    A[m, _AZ] = saz / m
+    sel = 0.0
+    for i in range(k + 1):
+        sel += A[i, _NL] * A[k - i, _J]
+    A[k, _ELD] = sel
+    A[m, _EL] = sel / m
+    A[k, _H] = cel * A[k, _EL] + crate * sel
+    sg = 0.0
+    sb = 0.0
+    for i in range(k + 1):
+        sg += A[i, _AZ] * A[k - i, _IR]
+        sb += A[i, _H] * A[k - i, _J]
+    A[k, _GA] = caz * sg
+    A[k, _B] = sb
+    sbu = 0.0
+    for i in range(k + 1):
+        sbu += A[i, _B] * A[k - i, _U + 2]
+    A[k, _BU] = sbu
+    a1 = 0.0
+    a2 = 0.0
+    a3 = 0.0
+    for i in range(k + 1):
+        g = A[i, _GA]
+        bu = A[i, _BU]
+        a1 += g * A[k - i, _U + 1] - bu * A[k - i, _U]
+        a2 += -g * A[k - i, _U] - bu * A[k - i, _U + 1]
+        a3 += A[i, _B] * A[k - i, _P2]
+    # l_ref is the run's constant reference here; a moving one makes this a product
+    A[k, _T + i1] = s1 * (lref * a1)
+    A[k, _T + i2] = s2 * (lref * a2)
+    A[k, _T + i3] = s3 * (lref * a3)
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
@@ -337,14 +514,16 @@ def _hill_series(A, p, t0, a0, a1, a2, col):
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
 def jet_relative(X, A, p, prm, t0):
-    """Taylor coefficients 1..p of the relative equations without thrusters into ``X``,
-    about the time ``t0`` (tau); returns the charge limit's branch (1 or -1: the charge
-    is held at +-q_max; 0: it is not).
+    """Taylor coefficients 1..p of the relative equations into ``X``, about the time
+    ``t0`` (tau); returns the charge limit's branch (1 or -1: the charge is held at
+    +-q_max; 0: it is not).
 
     ``X`` (p + 1, 12) holds the state in row 0 (``[rho1, rho1', rho2, rho2']``); row
     k receives the coefficient of tau^k. ``A`` (p + 1, :data:`NAUX`) receives the auxiliary
     series. ``prm`` is the parameter vector (:mod:`~.layout`); in a plasma the
-    screening exp(-inv L) (inv = L0 / lambda_d) follows from E' = -inv L' E.
+    screening exp(-inv L) (inv = L0 / lambda_d) follows from E' = -inv L' E. The
+    thrust law of ``prm[CONFIG]`` (:func:`thrust_gains`), if any, is
+    :func:`_thrust_order`'s series.
 
     The positions are one order ahead of the velocities (x_{k+1} = v_k / (k+1)), so
     L is known to order k+1 when the accelerations of order k are formed, and the
@@ -357,8 +536,10 @@ def jet_relative(X, A, p, prm, t0):
     :func:`integrate_run` ends the step where it crosses the limit.
 
     These are the equations of :func:`~.equations.rhs_relative` (Eq. 4.48 in the Encke
-    form, the charge law of Eq. 4.18 and 6.9 about ``L_ref(t)``, the perturbations)
-    written as series: a change to the physics there must be made here too.
+    form, the charge law of Eq. 4.18 and 6.9 about ``L_ref(t)``, the thrust laws of
+    Eq. 5.14, 5.21 and 5.25-5.26 with the weights w1, -w2 of the Coulomb force, the
+    perturbations) written as series: a change to the physics there must be made here
+    too.
     ``tests/test_taylor.py`` holds the first coefficient equal to the right-hand side,
     and the order of the series against independent integrators.
     """
@@ -367,6 +548,7 @@ def jet_relative(X, A, p, prm, t0):
     inv = prm[INV_DEBYE]
     yukawa = prm[YUKAWA] != 0.0
     qmax = prm[Q_MAX]
+    code, caz, cel, crate = thrust_gains(prm)
     moving, lref, qref, fref = _reference_series(A, p, t0, prm)
     divide = moving and inv != 0.0 and prm[COMPENSATE] != 0.0
     _perturbation_series(A, p, t0, prm)
@@ -520,6 +702,8 @@ def jet_relative(X, A, p, prm, t0):
             A[k, _QF] = sg
         else:
             A[k, _QF] = qc
+        if code != 0.0:
+            _thrust_order(X, A, k, code, caz, cel, crate, lref)
         # s = Q L^-3, the Coulomb term s r and the gravity (1 - s^-3) rho of both craft
         sq = 0.0
         fx = 0.0
@@ -559,8 +743,13 @@ def jet_relative(X, A, p, prm, t0):
         gbx += cb * X[0, 6]
         gby += cb * X[0, 7]
         gbz += cb * X[0, 8]
-        # rho'' = 2 e_z x rho' (in plane) + rho (in plane) + g + w s r + e; the in-plane
-        # -rho of the gravity difference cancels the centrifugal +rho exactly
+        if code != 0.0:
+            # the thrust joins the Coulomb term, as in rhs_relative
+            fx += A[k, _T]
+            fy += A[k, _T + 1]
+            fz += A[k, _T + 2]
+        # rho'' = 2 e_z x rho' (in plane) + rho (in plane) + g + w (s r + a_T) + e; the
+        # in-plane -rho of the gravity difference cancels the centrifugal +rho exactly
         X[m, 3] = (2.0 * X[k, 4] + Rn * ca + gax + w1 * fx + A[k, _EP]) * ik
         X[m, 4] = (-2.0 * X[k, 3] + gay + w1 * fy + A[k, _EP + 1]) * ik
         X[m, 5] = (gaz - X[k, 2] + w1 * fz + A[k, _EP + 2]) * ik
@@ -779,7 +968,8 @@ def propagate_fixed(model, y0, prm, p, h, steps):
     """The state after ``steps`` steps of fixed size ``h`` with the series of order
     ``p``: the method without its step rule, for measuring its order of convergence
     (the same coefficients and polynomial evaluation as :func:`integrate_run`), from
-    t = 0 and without its events (ramp corners, the charge limit)."""
+    t = 0 and without its events (ramp corners, the charge limit, the thrust laws'
+    branch cut: a fixed step must not cross them)."""
     n = y0.size
     X = np.zeros((p + 1, n))
     A = np.zeros((p + 1, naux(model, prm)))
@@ -915,9 +1105,11 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     ``y0`` (n,), ``prm`` the parameter vector, ``contact`` the collision distance
     (0: none), ``out`` (len(t_eval), n); rows after a stop are left untouched.
 
-    Two events end a step early, so that no series is used across a kink: a ramp
-    reference's corners (:func:`_ramp_corner`) and a crossing of the charge limit
-    (:func:`_limit_crossing`); the next step starts there on the other branch.
+    Three events end a step early, so that no series is used across a kink or a jump:
+    a ramp reference's corners (:func:`_ramp_corner`), a crossing of the charge limit
+    (:func:`_limit_crossing`) and a crossing of the thrust laws' branch cut (bisected
+    on the series' azimuth); the step ends at the first, and the next one starts there
+    on the other branch.
 
     Returns
     -------
@@ -948,6 +1140,7 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     collisions = contact > 0.0 and n >= 9
     # (the linear model's parameters are its matrix, not the engine's vector)
     limited = model != LINEAR and prm[Q_MAX] > 0.0
+    code = prm[CONFIG] if model == RELATIVE else 0.0
     shrink = math.exp(-2.0 - _SAFETY_EXP / (p - 1))
     floor = atol / rtol
     e1 = 1.0 / (p - 1)
@@ -993,6 +1186,22 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
                 finite = False
         if not finite:
             return 2, t, steps
+        if code != 0.0 and abs(_azimuth(y, code) - A[0, _AZ]) > math.pi:
+            # the thrust law's azimuth (atan2) jumps by 2 pi here and its series does
+            # not: the step ends just past the cut, and the next one restarts there
+            # on atan2's other branch
+            lo, hi = 0.0, h
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                _horner(X, p, n, mid, ym)
+                if abs(_azimuth(ym, code) - A[0, _AZ]) > math.pi:
+                    hi = mid
+                else:
+                    lo = mid
+            if hi < h:
+                h = hi
+                t_new = t + h
+                _horner(X, p, n, h, y)
         steps += 1
         t_lim = t_new
         hit = collisions and distance(y[0], y[1], y[2], y[6], y[7], y[8]) < contact
