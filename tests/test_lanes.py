@@ -7,11 +7,11 @@ the vectorised charge-only path and on the general path (thrusters, perturbation
 plasma, the inertial and the linear models), and when some lanes stop early and take
 the next run.
 
-Runs without thrusters, thrust runs about a constant reference without charge limit or
-perturbations, and the linear model go to the Taylor series by the engine's rule
+Every relative run and the linear model go to the Taylor series by the engine's rule
 (:func:`~coulomb_tether.dynamics.engine.uses_series`), one run at a time; ``method =
 "pair"`` sends them to the Runge-Kutta lanes instead (the stepper the rule uses for
-every other run), so both engines are held to the same properties.
+the inertial form and looser tolerances), so both engines are held to the same
+properties.
 """
 
 import numpy as np
@@ -87,7 +87,8 @@ def _nonlinear_case(name, overrides=None, dynamics="relative"):
     ("radial-regulation", {"control.q_max": 2e-6}, "relative", False, True),
     ("radial-expand-smooth", {"reference.L1": 15.0, "control.q_max": 2.5e-6}, "relative",
      False, True),
-    ("along-track-srp", None, "relative", False, False),
+    ("along-track-srp", None, "relative", False, True),
+    ("along-track-expand", {"control.q_max": 3.2e-7}, "relative", False, True),
     ("along-track-regulation", None, "relative", False, True),
     ("orbit-normal-regulation", None, "relative", False, True),
 ])
@@ -103,8 +104,8 @@ def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, v
 
 
 def test_a_mixed_batch_gives_each_run_its_own_engine_and_bits():
-    """Series runs of every kind (charge only, a charge limit, a smooth profile that
-    saturates it, perturbations) and runs with thrusters (the pair) in one batch."""
+    """Series runs of every kind in one batch: charge only, a charge limit, a smooth
+    profile that saturates it, perturbations, thrusters with perturbations."""
     srp = load_scenario("along-track-srp").to_dict()["srp"]
     cases = [("radial-regulation", None), ("radial-regulation", {"control.q_max": 2e-6}),
              ("radial-expand-smooth", {"reference.L1": 15.0, "control.q_max": 2.5e-6}),
@@ -115,20 +116,26 @@ def test_a_mixed_batch_gives_each_run_its_own_engine_and_bits():
         _, Yc, Pc = _nonlinear_case(*case)
         Y0[c::len(cases)], P[c::len(cases)] = Yc[c::len(cases)], Pc[c::len(cases)]
     kinds = [bool(engine.uses_series(0, P[k], problem.rtol)) for k in range(RUNS)]
-    assert kinds == [k % len(cases) != 4 for k in range(RUNS)]
+    assert all(kinds)
     _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,
                                np.zeros(RUNS))
 
 
 def test_a_mixed_batch_of_thrust_runs_gives_each_run_its_own_engine_and_bits():
-    """Along-track and orbit-normal regulations (series, some of them across the
-    azimuth's branch cut, where the series shortens its steps), along-track runs with
-    SRP (pair) and charge-only radial runs (series) in one batch."""
+    """Along-track and orbit-normal regulations (some of them across the azimuth's
+    branch cut, where the series shortens its steps), with SRP, about a ramp, with a
+    charge limit (along-track, and orbit-normal about a ramp), and charge-only radial
+    runs in one batch, all on the series."""
     problem, Y0, P = _nonlinear_case("along-track-regulation")
     short = {"simulation.duration": 20000.0, "simulation.samples": 57}
-    for k, name in ((1, "along-track-srp"), (2, "orbit-normal-regulation"),
-                    (3, "radial-regulation")):
-        P[k::4] = build(load_scenario(name).replace(short)).p
+    for k, (name, more) in enumerate((("along-track-srp", {}),
+                                      ("orbit-normal-regulation", {}),
+                                      ("radial-regulation", {}),
+                                      ("along-track-expand", {}),
+                                      ("along-track-regulation", {"control.q_max": 1e-6}),
+                                      ("orbit-normal-contract", {"control.q_max": 5.9e-7})),
+                                     1):
+        P[k::7] = build(load_scenario(name).replace({**short, **more})).p
     for k in range(0, RUNS, 5):                  # past the cut: psi 3.0 at 3 rad/tau
         Y0[k] = initial_offsets(problem.config, {"dL": 0.0, "psi": 3.0, "phi": 0.1,
                                                  "dL_rate": 0.0,
@@ -136,7 +143,7 @@ def test_a_mixed_batch_of_thrust_runs_gives_each_run_its_own_engine_and_bits():
                                                  "phi_rate": 0.0},
                                 problem.l0, problem.omega, *problem.masses)
     kinds = [bool(engine.uses_series(0, P[k], problem.rtol)) for k in range(RUNS)]
-    assert kinds == [k % 4 != 1 for k in range(RUNS)]
+    assert all(kinds)
     _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,
                                np.zeros(RUNS))
 

@@ -161,11 +161,14 @@ def _orbit_normal_law(x, y, z, vx, vy, vz, lref, k1, k2, k3):
             for i in range(3)]
 
 
+@pytest.mark.parametrize("moving", [False, True])
 @pytest.mark.parametrize("code, law", [(1.0, _along_track_law), (2.0, _orbit_normal_law)])
-def test_thrust_series_against_high_precision_taylor_coefficients(code, law):
+def test_thrust_series_against_high_precision_taylor_coefficients(code, law, moving):
     """Orders 0..6 of the thrust acceleration along a random polynomial path r(tau),
     with r' its derivative, against mpmath's Taylor coefficients (40 digits) of the law
-    written again from its angles and body axes, on both sides of the branch cut."""
+    written again from its angles and body axes, on both sides of the branch cut; about
+    a constant reference, and about a moving one (a random cubic l_ref(tau), the
+    series product the jet forms with the reference's series)."""
     mp = pytest.importorskip("mpmath")
     mp.mp.dps = 40
     K = 6
@@ -175,6 +178,11 @@ def test_thrust_series_against_high_precision_taylor_coefficients(code, law):
     prm[CONFIG] = code
     prm[GAINS:GAINS + 3] = gains
     lref = 1.25
+    R = [lref, *(rng.normal(scale=0.2, size=3) if moving else (0.0, 0.0, 0.0))]
+
+    def reference(t):
+        return mp.fsum(mp.mpf(R[j]) * t ** j for j in range(4))
+
     second = 1 if code == 1.0 else 2               # the axis whose sign picks the side
     for side in (1.0, -1.0):
         C = rng.normal(size=(K + 2, 3))
@@ -189,13 +197,14 @@ def test_thrust_series_against_high_precision_taylor_coefficients(code, law):
         A[:, taylor._R:taylor._R + 3] = C
         A[:, taylor._L] = [float(c) for c in
                            mp.taylor(lambda t: mp.norm(path(t)), 0, K + 1)]
+        A[:4, taylor._LR] = R
         X[0, 0:3] = C[0]                           # the state: craft 2 at the chief
         c, caz, cel, crate = taylor.thrust_gains(prm)
         for k in range(K + 1):
-            taylor._thrust_order(X, A, k, c, caz, cel, crate, lref)
+            taylor._thrust_order(X, A, k, c, caz, cel, crate, lref, moving)
         got = A[:K + 1, taylor._T:taylor._T + 3]
         want = np.array([[float(v) for v in mp.taylor(
-            lambda t: law(*path(t), *path(t, 1), lref, *gains)[i], 0, K)]
+            lambda t: law(*path(t), *path(t, 1), reference(t), *gains)[i], 0, K)]
             for i in range(3)]).T
         scale = np.abs(want).max(axis=1)
         assert (np.abs(got - want).max(axis=1) <= 2e-14 * scale).all(), (side, got - want)
@@ -244,15 +253,20 @@ def test_thrust_scenarios_agree_with_the_pair(name):
         assert np.abs(series[a] - pair[a]).max() <= 2e-14, a
 
 
+@pytest.mark.parametrize("limit", [None, 1e-6])
 @pytest.mark.parametrize("name", THRUST)
-def test_a_run_across_the_branch_cut_agrees_with_the_pair(name):
+def test_a_run_across_the_branch_cut_agrees_with_the_pair(name, limit):
     """The tether turned past the azimuth's cut at pi (from 3.0 rad at 3 rad/tau): atan2
     jumps by 2 pi there, the series' step ends at the crossing and restarts on the other
     branch. Against the pair at rtol 1e-15, which meets the jump by rejecting steps
-    (at 1e-13 the pair itself is off by 6.5e-12 m and 3.3e-11 m); measured 2.3e-13 m
-    and 2.8e-13 m."""
+    (at 1e-13 the pair itself is off by 6.5e-12 m and 3.3e-11 m); measured 2.8e-13 m
+    and 2.8e-13 m. With a charge limit of 1e-6 C the charge saturates once and stays
+    clipped (along-track at 0.030 tau, before the cut at 0.059 tau; orbit-normal at
+    0.136 tau, after the cut at 0.056 tau): both events in one run, measured 7.4e-13 m
+    and 1.7e-13 m."""
+    more = {} if limit is None else {"control.q_max": limit}
     scn = load_scenario(name).replace({"simulation.duration": 20000.0,
-                                       "simulation.samples": 401})
+                                       "simulation.samples": 401, **more})
     problem = build(scn)
     a1, a2 = THRUST[name]
     values = {"dL": 0.0, a1: 3.0, a2: 0.1, "dL_rate": 0.0,
@@ -261,6 +275,8 @@ def test_a_run_across_the_branch_cut_agrees_with_the_pair(name):
     series, _ = _run(problem, y0, 1e-13, 1e-15)
     pair, _ = _run(problem, y0, 1e-15, 1e-17, engine._integrate_any)
     assert np.sum(np.abs(np.diff(series[a1])) > np.pi) == 1     # crossed once
+    if limit is not None:                                       # clipped at the end
+        assert abs(series["Q"][-1]) == pytest.approx(limit * limit, rel=1e-12)
     assert np.abs(series["L"] - pair["L"]).max() <= 3e-12
     for a in (a1, a2):
         assert np.abs(np.angle(np.exp(1j * (series[a] - pair[a])))).max() <= 1e-13, a
@@ -344,19 +360,17 @@ def test_the_rule_sends_only_smooth_covered_runs_to_the_series():
                        "plasma.compensate": False}):
         p = build(load_scenario("radial-regulation").replace(overrides)).p
         assert engine.uses_series(relative, p, 5e-12), overrides
-    for name in THRUST:                                 # the thrust laws, at rest
-        assert engine.uses_series(relative, build(load_scenario(name)).p, 5e-12), name
-    # without thrusters: reference profiles, the charge limit, perturbations
+    # every relative run: with or without the thrust laws, reference profiles, the
+    # charge limit, perturbations; the inertial form of the same runs stays on the pair
     for name, overrides in (("radial-regulation", {"control.q_max": 2e-6}),
                             ("radial-expand", {}), ("radial-expand-smooth", {}),
-                            ("radial-regulation", SRP)):
-        p = build(load_scenario(name).replace(overrides)).p
-        assert engine.uses_series(relative, p, 5e-12), name
-    # the thrust laws with a moving reference, the charge limit or perturbations
-    for name, overrides in (("along-track-srp", {}), ("orbit-normal-expand", {}),
+                            ("radial-regulation", SRP), *((n, {}) for n in THRUST),
+                            ("along-track-srp", {}), ("orbit-normal-expand", {}),
                             ("orbit-normal-regulation", {"control.q_max": 2e-6})):
         p = build(load_scenario(name).replace(overrides)).p
-        assert not engine.uses_series(relative, p, 5e-12), name
+        assert engine.uses_series(relative, p, 5e-12), name
+        assert not engine.uses_series(relative, p, 2 * taylor.RTOL_MAX), name
+        assert not engine.uses_series(MODELS["inertial"], p, 5e-12), name
 
 
 def test_step_size_underflow_and_the_step_budget(w1):
@@ -421,7 +435,10 @@ def test_the_dataset_names_the_integrator_that_ran():
     assert normal.attrs["integrator"] == "Taylor series of order 15, Jorba-Zou step"
     srp = simulate_arrays(load_scenario("along-track-srp").replace(short),
                           model="nonlinear")
-    assert srp.attrs["integrator"].startswith("Verner 9(8)")
+    assert srp.attrs["integrator"] == "Taylor series of order 15, Jorba-Zou step"
+    inertial = simulate_arrays(load_scenario("along-track-srp").replace(
+        {**short, "simulation.dynamics": "inertial"}), model="nonlinear")
+    assert inertial.attrs["integrator"].startswith("Verner 9(8)")
     scipy = simulate_arrays(load_scenario("radial-regulation").replace(short),
                             model="nonlinear", engine="scipy")
     assert scipy.attrs["integrator"].startswith("scipy.integrate.solve_ivp")
@@ -458,7 +475,7 @@ def test_edge_cases_match_the_pair(w1):
 
 #: runs beyond charge control about a constant reference (scenario, overrides): the
 #: perturbations, reference profiles (with and without feedforward, in a compensated
-#: plasma) and the charge limit
+#: plasma) and the charge limit, without thrusters and with the thrust laws
 GENERAL = {
     "perturbed": ("radial-regulation", SRP),
     "ramp": ("radial-expand", {}),
@@ -472,7 +489,22 @@ GENERAL = {
         "reference.L1": 15.0, "control.q_max": 2.5e-6}),
     "smooth contraction, saturating, plasma": ("radial-expand-smooth", {
         "reference.L1": 15.0, "control.q_max": 2.5e-6, "plasma.debye_length": 40.0}),
+    # the thrust laws, whose thrusts scale with L_ref(t), about a ramp
+    "along-track ramp": ("along-track-expand", {}),
+    "orbit-normal ramp": ("orbit-normal-contract", {}),
+    # q_max below the charge the regulations command (Q_max = 0.148 Q0 where Q peaks at
+    # 0.26 Q0 along-track, 1.018 Q0 where it peaks at 1.033 Q0 orbit-normal)
+    "along-track, saturating": ("along-track-regulation", {"control.q_max": 3.2e-7}),
+    "orbit-normal, saturating": ("orbit-normal-regulation", {"control.q_max": 8.4e-7}),
+    "along-track SRP": ("along-track-srp", {}),
+    "orbit-normal SRP": ("orbit-normal-srp", {}),
 }
+
+#: the branches the first coefficient's random states meet, where the limit saturates
+BRANCHES = {"smooth contraction, saturating": {0.0, -1.0},
+            "smooth contraction, saturating, plasma": {0.0, -1.0},
+            "along-track, saturating": {0.0, -1.0, 1.0},
+            "orbit-normal, saturating": {0.0, 1.0}}
 
 
 def _general(case, **more):
@@ -510,8 +542,8 @@ def test_first_coefficient_is_the_right_hand_side_beyond_charge_only(case):
         Q, saturated = _charge(t, y0, p)
         assert (branch != 0.0) == saturated and branch in (0.0, np.sign(Q)), (t, Q)
         branches.add(branch)
-    if "saturating" in case:
-        assert branches == {0.0, -1.0}
+    if case in BRANCHES:
+        assert branches == BRANCHES[case]
 
 
 def _pair_state(problem, T, rtol):
@@ -552,14 +584,21 @@ def test_order_of_convergence_beyond_charge_only(case, p, runs):
 #: the series (default tolerance) against the pair at rtol 1e-13, each restarted at
 #: the profile's breaks by propagate: the largest difference in the state (units of
 #: L0, L0 per tau) over the scenario's 3 days
-AGREEMENT = {"perturbed": 1e-12,                           # measured 2.0e-13
-             "ramp": 2e-13,                                # 6.5e-15
+AGREEMENT = {"perturbed": 1e-12,                           # measured 2.5e-13
+             "ramp": 2e-13,                                # 3.4e-14
              "ramp, compensated plasma": 5e-13,            # 2.4e-14
              "smooth": 5e-13,                              # 3.3e-14
              "smooth, no feedforward": 5e-13,              # 5.2e-14
              "smooth, compensated Yukawa plasma": 5e-13,   # 3.3e-14
              "smooth contraction, saturating": 5e-13,      # 1.1e-14 (default pair: 6.2e-11)
-             "smooth contraction, saturating, plasma": 5e-13}   # 1.8e-14
+             "smooth contraction, saturating, plasma": 5e-13,   # 1.8e-14
+             # the thrust laws
+             "along-track ramp": 5e-13,                    # 8.1e-15
+             "orbit-normal ramp": 5e-13,                   # 9.5e-15
+             "along-track, saturating": 5e-13,             # 3.0e-14
+             "orbit-normal, saturating": 5e-13,            # 1.0e-14
+             "along-track SRP": 1e-12,                     # 3.0e-13
+             "orbit-normal SRP": 1e-12}                    # 2.3e-13
 
 
 @pytest.mark.parametrize("case", GENERAL)

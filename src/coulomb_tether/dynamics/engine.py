@@ -1,14 +1,13 @@
 """The propagation engine: Verner's 9(8) Runge-Kutta pair, adaptive, compiled with numba,
 and the rule that gives the runs it covers to the Taylor series (:mod:`.taylor`).
 
-Which method integrates a run (:func:`uses_series`): the relative equations without
-thrusters (in vacuum or a plasma, about any reference profile, with or without the
-charge limit and perturbations), with the thrust laws about a constant reference
-without charge limit or perturbations, and the linear models (constant, or about a
+Which method integrates a run (:func:`uses_series`): the relative equations (with or
+without the thrust laws, in vacuum or a plasma, about any reference profile, with or
+without the charge limit and perturbations) and the linear models (constant, or about a
 moving reference), at ``0 < rtol <= taylor.RTOL_MAX``, go to the Taylor series; every
-other run (the other thrust runs, the inertial form, and looser tolerances) to the pair
-below. The rule reads only the run's own model, parameters and tolerance,
-so a run takes the same path, and gets the same bits, alone and in any ensemble.
+other run (the inertial form, and looser tolerances) to the pair below. The rule reads
+only the run's own model and tolerance, so a run takes the same path, and gets the same
+bits, alone and in any ensemble.
 
 The method is Verner's "most efficient" 9(8) pair (:mod:`.tableaus`, checked against
 the order conditions in ``tests/test_tableau_verner.py``): 16 stages per step, a
@@ -334,13 +333,13 @@ def uses_series(model, p, rtol):
     ``rtol`` is integrated by Taylor series (:mod:`.taylor`), else by Verner's pair.
 
     The rule (:func:`~.taylor.covers`): the series for the models it covers (the
-    relative equations without thrusters, whatever their reference profile, charge
-    limit, perturbations or plasma, or with them in an
-    :func:`~.equations.unlimited_regulation`, and the linear models, constant or about
-    a moving reference) at ``0 < rtol <=
-    taylor.RTOL_MAX``; the pair for every other run, and for looser tolerances.
+    relative equations, whatever their thrust law, reference profile, charge limit,
+    perturbations or plasma, and the linear models, constant or about a moving
+    reference) at ``0 < rtol <= taylor.RTOL_MAX``; the pair for the inertial form, and
+    for looser tolerances. ``p`` is not read: a relative run's parameters no longer pick
+    its engine.
     """
-    return taylor.covers(model, p, rtol)
+    return taylor.covers(model, rtol)
 
 
 @njit(cache=True, error_model="numpy")

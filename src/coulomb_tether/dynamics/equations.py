@@ -131,29 +131,14 @@ LANES = 16
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def unlimited_regulation(p):
-    """True for regulation about a constant reference with no charge limit and no
-    perturbations, with or without the thrust laws, in vacuum or in a plasma: the runs
-    of :func:`jet_relative <coulomb_tether.dynamics.taylor.jet_relative>` (an
-    autonomous right-hand side, analytic away from the thrust laws' branch cut and
-    the singular states L = 0 or rho = 0)."""
-    return p[REF_KIND] == 0.0 and p[Q_MAX] == 0.0 and not _perturbed(p)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def charge_only(p):
-    """True for charge control alone (no thrusters) in an :func:`unlimited_regulation`,
-    in vacuum or in a plasma."""
-    return p[CONFIG] == 0.0 and unlimited_regulation(p)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def lean(p):
     """True when :func:`rhs_relative_lanes` applies to ``p``.
 
-    Charge control only, in vacuum, about a constant reference with no charge limit.
+    Charge control only, in vacuum, about a constant reference with no charge limit and
+    no perturbations.
     """
-    return p[INV_DEBYE] == 0.0 and charge_only(p)
+    return (p[INV_DEBYE] == 0.0 and p[CONFIG] == 0.0 and p[REF_KIND] == 0.0
+            and p[Q_MAX] == 0.0 and not _perturbed(p))
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -24,7 +24,8 @@ def propagate(problem, *, engine="numba", rtol=None, atol=None, dynamics=None):
     problem : coulomb_tether.dynamics.problem.Problem
     engine : {"numba", "scipy", "heyoka"}
         ``"numba"``: the compiled engine (:mod:`coulomb_tether.dynamics.engine`: the
-        Taylor series for runs without thrusters, Verner's 9(8) pair for the rest);
+        Taylor series for the relative form, Verner's 9(8) pair for the inertial form
+        and tolerances looser than ``taylor.RTOL_MAX``);
         ``"scipy"``:
         :func:`scipy.integrate.solve_ivp` (DOP853) on the same compiled right-hand side,
         an independent integrator (its own method, step control and dense output) but

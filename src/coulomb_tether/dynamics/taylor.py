@@ -26,24 +26,24 @@ recurrences are written with several independent sums in each loop, so that a si
 run keeps the processor's pipelines full; each run is computed alone, so an ensemble
 gives every run the bits it gets alone.
 
-Covered: the relative equations without thrusters (charge control in vacuum or in a
-plasma, either screening law, with or without the controller's compensation; about a
-constant, ramp or smooth reference, with or without feedforward; the inertially fixed
-perturbations; the charge limit), the along-track and orbit-normal thrust laws in a
-regulation about a constant reference without charge limit or perturbations
-(:func:`~.equations.unlimited_regulation`), the constant-coefficient linear model, and the
-linear model about a moving reference (:func:`jet_ltv`: its coefficients are monomials
-in L_ref, L_ref', L_ref'', with its thrusters, charge limit and rotating disturbance).
-The time enters through the reference (a ramp is linear between its corners, the smooth
-profile's tanh transitions have their own recurrences) and the orbit angle that turns
-the perturbations into Hill axes. Two kinks a series does not see end a step: a ramp's
-corners, and a crossing of the charge limit, found on the polynomial of the unclipped
-charge and bisected as a contact is; on a clipped branch the charge is the constant
-+-q_max (the linear model's charge input then a series of the reference alone), and
-with a limit set the step also stays inside the unclipped charge's own radius of
-convergence (a clipped state does not see the reference moving Q). The thrust runs
-with a moving reference, the limit or perturbations stay on the Runge-Kutta engine
-(:mod:`.engine`, whose :func:`~.engine.integrate_batch` dispatches).
+Covered: every run of the relative equations (charge control in vacuum or in a plasma,
+either screening law, with or without the controller's compensation; about a constant,
+ramp or smooth reference, with or without feedforward; the inertially fixed
+perturbations; the charge limit; without thrusters or with the along-track or
+orbit-normal thrust law, whose thrusts scale with L_ref(t)), the constant-coefficient
+linear model, and the linear model about a moving reference (:func:`jet_ltv`: its
+coefficients are monomials in L_ref, L_ref', L_ref'', with its thrusters, charge limit
+and rotating disturbance). The time enters through the reference (a ramp is linear
+between its corners, the smooth profile's tanh transitions have their own recurrences)
+and the orbit angle that turns the perturbations into Hill axes. Three events a series
+does not see end a step, at the first of them: a ramp's corners, the thrust laws'
+branch cut (below), and a crossing of the charge limit, found on the polynomial of the
+unclipped charge and bisected as a contact is; on a clipped branch the charge is the
+constant +-q_max (the linear model's charge input then a series of the reference
+alone), and with a limit set the step also stays inside the unclipped charge's own
+radius of convergence (a clipped state does not see the reference moving Q). The
+inertial form and looser tolerances stay on the Runge-Kutta engine (:mod:`.engine`,
+whose :func:`~.engine.integrate_batch` dispatches).
 
 The thrust laws' azimuth is an atan2, which jumps by 2 pi across its branch cut where
 the series (the integral of its rate) runs on: a step that would cross the cut is
@@ -62,7 +62,7 @@ from numba import njit
 from ..control import reference_charge
 from ..profiles import _sech2, reference_state
 from ..screening import screening_factor
-from .equations import distance, unlimited_regulation
+from .equations import distance
 from .layout import (C1, C2, COMPENSATE, CONFIG, FEEDFORWARD, GAINS, INV_DEBYE, NPARAM,
                      PERTURB1, PERTURB2, Q_MAX, Q_REF, REF_KIND, REF_RATE, REF_SIG0,
                      REF_SIG1, REF_T0, REF_T1, RN, W1, W2, YUKAWA)
@@ -127,8 +127,9 @@ _GA = 56        # c_az az / rho
 _B = 57         # H / (rho L)
 _BU = 58        # B u3
 _T = 59         # 59..61: the thrust acceleration in Hill axes
+_TL = 62        # 62..64: the thrust acceleration in Hill axes / l_ref
 #: columns of the auxiliary series of :func:`jet_relative`
-NAUX = 62
+NAUX = 65
 #: the charge is at its limit when |Q| is within this fraction of q_max of it: the
 #: branch then follows the direction Q moves in (a step ended at a crossing lands
 #: there, within the series' accuracy)
@@ -145,16 +146,14 @@ def order(rtol):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
-def covers(model, p, rtol):
-    """True when the series integrates a run of ``model`` with parameters ``p``: the
-    linear models (constant, or about a moving reference with any thrusters), the
-    relative equations without thrusters (any reference profile, charge limit,
-    perturbation or plasma) and with the thrust laws in an
-    :func:`~.equations.unlimited_regulation`, at ``0 < rtol <=`` :data:`RTOL_MAX`."""
+def covers(model, rtol):
+    """True when the series integrates a run of ``model`` at relative tolerance
+    ``rtol``: the linear models (constant, or about a moving reference with any
+    thrusters) and the relative equations (any thrust law, reference profile, charge
+    limit, perturbation or plasma), at ``0 < rtol <=`` :data:`RTOL_MAX`."""
     if not 0.0 < rtol <= RTOL_MAX:      # (rtol = 0, pure absolute: the pair)
         return False
-    return model == LINEAR or model == LTV or (
-        model == RELATIVE and (p[CONFIG] == 0.0 or unlimited_regulation(p)))
+    return model == LINEAR or model == LTV or model == RELATIVE
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
@@ -214,7 +213,7 @@ def _azimuth(y, code):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
-def _thrust_order(X, A, k, code, caz, cel, crate, lref):
+def _thrust_order(X, A, k, code, caz, cel, crate, lref, moving):
     """Coefficient ``k`` of the thrust acceleration into ``A[k, _T:_T + 3]``.
 
     Called by :func:`jet_relative` at order k, once r is known to order k + 1
@@ -232,7 +231,9 @@ def _thrust_order(X, A, k, code, caz, cel, crate, lref):
     - az and el to order k + 1 from their rates at order k (x_{k+1} = x'_k / (k+1)),
       their order 0 from atan2 at the state (:func:`_azimuth`), so a series restarts
       on the branch of the step's start;
-    - the products of the law, then l_ref, a constant factor, in one place.
+    - the products of the law per unit l_ref (columns :data:`_TL`), then l_ref: the
+      constant ``lref`` at rest, the reference's series (column :data:`_LR`, from
+      :func:`_reference_series`) when it moves (``moving``; Eq. 9.6-9.7, 9.16-9.17).
     """
     m = k + 1
     i1, i2, i3, s1, s2, s3 = _thrust_axes(code)
@@ -313,10 +314,17 @@ def _thrust_order(X, A, k, code, caz, cel, crate, lref):
         a1 += g * A[k - i, _U + 1] - bu * A[k - i, _U]
         a2 += -g * A[k - i, _U] - bu * A[k - i, _U + 1]
         a3 += A[i, _B] * A[k - i, _P2]
-    # l_ref is the run's constant reference here; a moving one makes this a product
-    A[k, _T + i1] = s1 * (lref * a1)
-    A[k, _T + i2] = s2 * (lref * a2)
-    A[k, _T + i3] = s3 * (lref * a3)
+    A[k, _TL + i1] = s1 * a1
+    A[k, _TL + i2] = s2 * a2
+    A[k, _TL + i3] = s3 * a3
+    for c in range(3):
+        if moving:
+            st = 0.0
+            for i in range(k + 1):
+                st += A[i, _LR] * A[k - i, _TL + c]
+            A[k, _T + c] = st
+        else:
+            A[k, _T + c] = lref * A[k, _TL + c]
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
@@ -703,7 +711,7 @@ def jet_relative(X, A, p, prm, t0):
         else:
             A[k, _QF] = qc
         if code != 0.0:
-            _thrust_order(X, A, k, code, caz, cel, crate, lref)
+            _thrust_order(X, A, k, code, caz, cel, crate, lref, moving)
         # s = Q L^-3, the Coulomb term s r and the gravity (1 - s^-3) rho of both craft
         sq = 0.0
         fx = 0.0
@@ -1098,6 +1106,32 @@ def _limit_crossing(A, p, h, branch, qmax):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
+def _cut_crossing(X, p, n, h, code, az0, ym):
+    """The step, shortened to just past the thrust law's branch cut if the series
+    crosses it in (0, h], or ``h``.
+
+    atan2 jumps by 2 pi at the cut and the azimuth's series (``az0`` its order 0) does
+    not: where atan2 at the step's end is more than pi from az0 the cut lies inside,
+    and it is bisected on the series (``ym`` scratch); the step ends at the bisection's
+    upper end, so the next one restarts from atan2 on the other branch. (An azimuth
+    that crosses the cut and comes back inside one step is not seen: the test reads
+    the step's end only.)
+    """
+    _horner(X, p, n, h, ym)
+    if not abs(_azimuth(ym, code) - az0) > math.pi:
+        return h
+    lo, hi = 0.0, h
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        _horner(X, p, n, mid, ym)
+        if abs(_azimuth(ym, code) - az0) > math.pi:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
 def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     """Integrate one run of ``model`` by Taylor series, sampling at ``t_eval``.
 
@@ -1179,6 +1213,11 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
                 hc = _limit_crossing(A, p, h, branch, prm[Q_MAX])
                 if hc < h:
                     t_new, h = t + hc, hc
+            if code != 0.0:
+                # on the step the other events left: the step ends at the first
+                hz = _cut_crossing(X, p, n, h, code, A[0, _AZ], ym)
+                if hz < h:
+                    t_new, h = t + hz, hz
         _horner(X, p, n, h, y)
         finite = True
         for i in range(n):
@@ -1186,22 +1225,6 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
                 finite = False
         if not finite:
             return 2, t, steps
-        if code != 0.0 and abs(_azimuth(y, code) - A[0, _AZ]) > math.pi:
-            # the thrust law's azimuth (atan2) jumps by 2 pi here and its series does
-            # not: the step ends just past the cut, and the next one restarts there
-            # on atan2's other branch
-            lo, hi = 0.0, h
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                _horner(X, p, n, mid, ym)
-                if abs(_azimuth(ym, code) - A[0, _AZ]) > math.pi:
-                    hi = mid
-                else:
-                    lo = mid
-            if hi < h:
-                h = hi
-                t_new = t + h
-                _horner(X, p, n, h, y)
         steps += 1
         t_lim = t_new
         hit = collisions and distance(y[0], y[1], y[2], y[6], y[7], y[8]) < contact
