@@ -106,9 +106,9 @@ along-track           relative 5e-13 2e-11 1e-12 1e-13 1e-11 1e-11 1e-11 2e-12 1
 along-track           inertial 5e-08 1e-06 5e-08 5e-09 1e-06 1e-06 1e-06     - 5e-07 2e-07
 orbit-normal          relative 1e-13 2e-12 5e-14 1e-13 1e-12 1e-12 1e-12 1e-13 1e-12 5e-12
 orbit-normal          inertial 5e-09 1e-07 1e-07 5e-08 2e-08 2e-08 2e-08     - 1e-06 2e-06
-orbit-normal-srp      relative 5e-12 1e-10 1e-11 1e-11 5e-11 5e-11 5e-11 1e-10 2e-10 5e-10
+orbit-normal-srp      relative 5e-13 1e-11 5e-13 2e-13 1e-11 1e-11 1e-11 5e-12 1e-11 5e-11
 orbit-normal-srp      inertial 2e-09 5e-08 5e-08 2e-08 5e-09 5e-09 5e-09     - 5e-07 1e-06
-along-track-srp       relative 5e-11 2e-09 5e-11 5e-13 1e-09 1e-09 1e-09 5e-10 5e-10 1e-10
+along-track-srp       relative 5e-13 1e-11 5e-13 5e-14 1e-10 1e-10 1e-10 1e-11 5e-12 2e-12
 along-track-srp       inertial 2e-08 5e-07 2e-08 2e-09 5e-07 5e-07 5e-07     - 2e-07 5e-08
 along-track-unequal   relative 5e-13 1e-11 5e-13 5e-14 1e-11 1e-11 1e-11 5e-13 5e-12 2e-12
 along-track-unequal   inertial 5e-08 1e-06 5e-08 5e-09 5e-07 5e-07 5e-07     - 5e-07 5e-08
@@ -116,7 +116,7 @@ radial-unequal-design relative 2e-12 5e-11 1e-12 5e-13 5e-12 5e-12 5e-12 1e-12
 radial-unequal-design inertial 5e-08 1e-06 5e-08 5e-09 2e-07 2e-07 2e-07     -
 radial-unequal-vacuum relative 1e-12 2e-11 2e-12 5e-13 5e-12 5e-12 5e-12 1e-12
 radial-unequal-vacuum inertial 5e-08 1e-06 5e-08 5e-09 2e-07 2e-07 2e-07     -
-along-track-srp-sun   relative 2e-11 5e-10 2e-11 2e-13 5e-10 5e-10 5e-10 2e-10 2e-10 2e-11
+along-track-srp-sun   relative 1e-12 2e-11 5e-13 2e-14 2e-11 2e-11 2e-11 5e-12 5e-12 1e-12
 along-track-srp-sun   inertial 2e-08 5e-07 5e-08 2e-09 1e-06 1e-06 1e-06     - 5e-07 1e-07
 """
 

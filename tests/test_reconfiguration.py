@@ -100,7 +100,10 @@ def error(channel, value, ref):
 #: radial rows of the relative form were measured again when the Taylor series took
 #: them over from Verner's pair (L, dL, the angles and Q 2-40x closer, e.g. the limited
 #: contraction's dL 3.0e-12 -> 1.2e-13 m; cm_offset 1.6e-13 -> 5.1e-13 m and 3.5e-14 ->
-#: 1.3e-13 m on the ramps, at the independent model's own change, kept). The
+#: 1.3e-13 m on the ramps, at the independent model's own change, kept), and the
+#: thrust rows when it took those over (orbit-normal-expand: L 1.1e-13 -> 6.5e-15, dL
+#: 3.7e-12 -> 1.9e-13 m, Q 7.4e-13 -> 3.0e-14, cm_offset 1.0e-15 -> 6.3e-15 m;
+#: along-track-contract: psi 4.1e-14 -> 2.1e-14 rad, Q 5.1e-13 -> 3.1e-13). The
 #: profile channels are two closed forms (rounding: measured <= 2.1e-16 for L_ref, 0
 #: for the rate; held to 5e-15 and 1e-15); saturated, and radial-expand-smooth's theta
 #: (never excited: both exactly 0), must agree exactly. The inertial smooth
@@ -112,9 +115,9 @@ radial-contract          relative 1e-12 2e-11 5e-15 1e-15 5e-13 5e-13 2e-12 2e-1
 radial-contract          inertial 1e-07 2e-06 5e-15 1e-15 5e-08 2e-08 1e-07 1e-07 1e-07     0
 radial-expand-smooth     relative 5e-13 2e-11 5e-15 1e-15 5e-13     0 1e-12 1e-12 1e-12 5e-12     0
 radial-expand-smooth     inertial 5e-08 1e-06 5e-15 1e-15 2e-08     0 1e-07 1e-07 1e-07     0
-along-track-contract     relative 1e-12 2e-11 5e-15 1e-15 1e-12 2e-14 2e-11 2e-11 2e-11 5e-12 1e-12 5e-12     0
+along-track-contract     relative 1e-12 2e-11 5e-15 1e-15 5e-13 2e-14 1e-11 1e-11 1e-11 5e-12 1e-12 5e-12     0
 along-track-contract     inertial 2e-07 2e-06 5e-15 1e-15 2e-07 2e-09 2e-06 2e-06 2e-06 1e-06 5e-08     0
-orbit-normal-expand      relative 5e-12 1e-10 5e-15 1e-15 2e-13 2e-13 2e-11 2e-11 2e-11 2e-12 2e-11 2e-14     0
+orbit-normal-expand      relative 2e-13 5e-12 5e-15 1e-15 1e-13 1e-13 1e-12 1e-12 1e-12 2e-12 1e-11 2e-13     0
 orbit-normal-expand      inertial 5e-09 2e-07 5e-15 1e-15 1e-07 5e-08 5e-09 5e-09 5e-09 2e-06 2e-06     0
 radial-contract-limited  relative 2e-13 5e-12 5e-15 1e-15 2e-13 5e-13 5e-13 5e-13 5e-13 5e-12     0
 radial-contract-limited  inertial 2e-07 5e-06 5e-15 1e-15 2e-07 5e-08 1e-06 1e-06 1e-06     0
