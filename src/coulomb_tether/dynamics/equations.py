@@ -131,21 +131,14 @@ LANES = 16
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def charge_only(p):
-    """True for charge control about a constant reference with no charge limit, no
-    thrusters and no perturbations, in vacuum or in a plasma (in vacuum: the runs of
-    the lean lanes, :func:`lean`)."""
-    return (p[CONFIG] == 0.0 and p[REF_KIND] == 0.0 and p[Q_MAX] == 0.0
-            and not _perturbed(p))
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def lean(p):
     """True when :func:`rhs_relative_lanes` applies to ``p``.
 
-    Charge control only, in vacuum, about a constant reference with no charge limit.
+    Charge control only, in vacuum, about a constant reference with no charge limit and
+    no perturbations.
     """
-    return p[INV_DEBYE] == 0.0 and charge_only(p)
+    return (p[INV_DEBYE] == 0.0 and p[CONFIG] == 0.0 and p[REF_KIND] == 0.0
+            and p[Q_MAX] == 0.0 and not _perturbed(p))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
