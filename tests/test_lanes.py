@@ -103,7 +103,7 @@ def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, v
                                    problem.atol, np.zeros(RUNS), method=method)
 
 
-def test_a_mixed_batch_gives_each_run_its_own_engine_and_bits():
+def test_a_mixed_batch_gives_each_run_the_bits_of_its_single_run():
     """Series runs of every kind in one batch: charge only, a charge limit, a smooth
     profile that saturates it, perturbations, thrusters with perturbations."""
     srp = load_scenario("along-track-srp").to_dict()["srp"]
@@ -121,7 +121,7 @@ def test_a_mixed_batch_gives_each_run_its_own_engine_and_bits():
                                np.zeros(RUNS))
 
 
-def test_a_mixed_batch_of_thrust_runs_gives_each_run_its_own_engine_and_bits():
+def test_a_mixed_batch_of_thrust_runs_gives_each_run_the_bits_of_its_single_run():
     """Along-track and orbit-normal regulations (some of them across the azimuth's
     branch cut, where the series shortens its steps), with SRP, about a ramp, with a
     charge limit (along-track, and orbit-normal about a ramp), and charge-only radial
