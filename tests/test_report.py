@@ -143,7 +143,10 @@ def test_build_report_refuses_bad_jobs(tmp_path, jobs):
 def test_precompile_names_its_families():
     from coulomb_tether.precompile import FAMILIES, compile_family
 
-    assert set(FAMILIES) == {"series", "observers"}
+    from coulomb_tether.precompile import STAGES
+
+    assert set(FAMILIES) == {"series", "observers", "ensembles"}
+    assert sorted(n for stage in STAGES for n in stage) == sorted(FAMILIES)
     with pytest.raises(ValueError, match="family = 'gpu'"):
         compile_family("gpu")
 

@@ -3,13 +3,14 @@
 numba compiles a kernel the first time it is called with a new signature, and keeps the
 machine code in its disk cache. After a fresh install nothing is cached, and the first
 simulations of each kind pay for the compilation of what they call: most of the time of
-a first ``ctether reproduce``. The kernels fall into two families that share little:
+a first ``ctether reproduce``. The kernels fall into families:
 
-- ``"series"``: the engine (the Taylor series with every jet, called by one run and by
-  the ensemble workers) and the charge-only observer, from a radial run and an ensemble
-  of two;
+- ``"series"``: the engine (the Taylor series with every jet) and the charge-only
+  observer, from a short radial run;
 - ``"observers"``: the observer of the configurations with thrusters and the inputs of
-  the linear models about a moving reference, called on states (nothing integrated).
+  the linear models about a moving reference, called on states (nothing integrated);
+- ``"ensembles"``: the ensemble worker and its metrics, which call both the engine and
+  the observer, and so come after the other two (:data:`STAGES`).
 
 Runs the series does not cover (the inertial form, looser tolerances) compile the
 Runge-Kutta stepper when they first come.
@@ -18,9 +19,10 @@ Each family is compiled by calling the public functions on short runs of built-i
 scenarios (:func:`coulomb_tether.simulate`, :func:`coulomb_tether.ensemble.ensemble_metrics`,
 the observers of :mod:`coulomb_tether.simulation`):
 the signatures compiled are the ones real work uses, whatever the engine does inside,
-and a kernel that is already cached is only loaded. Two processes can compile the two
-families side by side (:func:`coulomb_tether.report.build.build_report` does) and the
-later work finds every kernel in the cache.
+and a kernel that is already cached is only loaded. The families of a stage can be
+compiled side by side in separate processes, once the stages before it are done
+(:func:`coulomb_tether.report.build.build_report` does); later work then finds every
+kernel in the cache.
 """
 
 import warnings
@@ -57,20 +59,26 @@ def _observe(*names):
 
 
 def _series():
-    import numpy as np
-
-    from .ensemble import ensemble_metrics
-
     _simulate("radial-regulation")
-    ensemble_metrics(_short("radial-regulation"), {"initial.dL": np.array([0.1, 0.2])})
 
 
 def _observers():
     _observe("along-track-regulation", "radial-expand")
 
 
+def _ensembles():
+    import numpy as np
+
+    from .ensemble import ensemble_metrics
+
+    ensemble_metrics(_short("radial-regulation"), {"initial.dL": np.array([0.1, 0.2])})
+
+
 #: family name -> what compiles it (see the module docstring)
-FAMILIES = {"series": _series, "observers": _observers}
+FAMILIES = {"series": _series, "observers": _observers, "ensembles": _ensembles}
+#: the order of the families: those of one stage share no kernel; a family calls the
+#: kernels of the stages before it (compiled side by side, they would be compiled twice)
+STAGES = (("series", "observers"), ("ensembles",))
 
 
 def compile_family(name):

@@ -282,49 +282,29 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     status, t_stop, n_steps : (runs,) arrays
         Receive each run's status code (:data:`STATUS`), final time and accepted steps.
 
-    Runs the Taylor series covers (:func:`uses_series`) are integrated by it, one by
-    one; the others by the Runge-Kutta stepper, side by side. A run takes the same
-    path, and gets the same bits, whatever else is in the batch.
+    When the Taylor series covers the runs (:func:`uses_series`: the rule reads the
+    model and the tolerance, so it covers all runs of a batch or none) they go to
+    :func:`integrate_series`, one by one; otherwise the Runge-Kutta stepper steps them
+    side by side. A run gets the same bits, whatever else is in the batch.
     """
-    runs = Y0.shape[0]
     if t_eval.size == 0:
         return                  # nothing to sample: every output left untouched
-    series = np.zeros(runs, np.bool_)
-    n_series = 0
-    for r in range(runs):
-        if uses_series(model, P[r], rtol):
-            series[r] = True
-            n_series += 1
-    if n_series == 0:
-        _step_batch(ANY, model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
-                    t_stop, n_steps)
+    if Y0.shape[0] > 0 and uses_series(model, P[0], rtol):
+        integrate_series(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
+                         t_stop, n_steps)
         return
-    for r in range(runs):
-        if series[r]:
-            status[r], t_stop[r], n_steps[r] = taylor.integrate_run(
-                model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps, out[r])
-    if n_series == runs:
-        return
-    # the rest: gathered, stepped together, scattered back
-    rest = np.flatnonzero(~series)
-    k = rest.size
-    Y0r = np.empty((k, Y0.shape[1]))
-    Pr = np.empty((k, P.shape[1]))
-    cr = np.empty(k)
-    outr = np.empty((k, out.shape[1], out.shape[2]))
-    sr = np.empty(k, status.dtype)
-    tr = np.empty(k)
-    nr = np.empty(k, n_steps.dtype)
-    for j in range(k):
-        Y0r[j] = Y0[rest[j]]
-        Pr[j] = P[rest[j]]
-        cr[j] = contact[rest[j]]
-        outr[j] = out[rest[j]]
-    _step_batch(ANY, model, Y0r, Pr, t_eval, rtol, atol, cr, max_steps, outr, sr, tr, nr)
-    for j in range(k):
-        r = rest[j]
-        out[r] = outr[j]
-        status[r], t_stop[r], n_steps[r] = sr[j], tr[j], nr[j]
+    _step_batch(ANY, model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
+                t_stop, n_steps)
+
+
+@njit(cache=True, error_model="numpy")
+def integrate_series(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
+                     t_stop, n_steps):
+    """:func:`integrate_batch` for runs the series covers (the caller checked:
+    :func:`uses_series`), one by one; compiles no Runge-Kutta stepper."""
+    for r in range(Y0.shape[0]):
+        status[r], t_stop[r], n_steps[r] = taylor.integrate_run(
+            model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps, out[r])
 
 
 @njit(cache=True, inline="always", error_model="numpy")

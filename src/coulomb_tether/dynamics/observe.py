@@ -24,8 +24,7 @@ from numba import njit
 from ..configurations.base import reduced_mass
 from ..control import charge_about, thrust_feedback
 from ..profiles import reference_state
-from . import taylor
-from .engine import integrate_batch
+from .engine import integrate_batch, integrate_series
 from .equations import LANES
 from .layout import CONFIG, L_REF, REF_KIND, RN
 
@@ -538,11 +537,9 @@ def _observe_worker(w, engines, model, Y0, P, t_eval, rtol, atol, contact, max_s
         lo = b * block
         hi = min(runs, lo + block)
         if engines is SERIES_ONLY:
-            # what integrate_batch does with runs the series covers
-            for r in range(lo, hi):
-                status[r], t_stop[r], n_steps[r] = taylor.integrate_run(
-                    model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps,
-                    buf[r - lo])
+            integrate_series(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol,
+                             contact[lo:hi], max_steps, buf[:hi - lo], status[lo:hi],
+                             t_stop[lo:hi], n_steps[lo:hi])
         else:
             integrate_batch(model, Y0[lo:hi], P[lo:hi], t_eval, rtol, atol,
                             contact[lo:hi], max_steps, buf[:hi - lo], status[lo:hi],

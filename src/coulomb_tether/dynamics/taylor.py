@@ -403,6 +403,29 @@ def _limit_end(branch, pending, q0, qmax):
     return branch
 
 
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _screening_order(A, k, ln, e, f, inv, yukawa):
+    """Order ``k`` of the screening of the length whose series is column ``ln``:
+    E = exp(-inv len) into column ``e`` (from E' = -inv len' E) and the screening
+    factor f = E, or E (1 + inv len) for Yukawa, into column ``f``
+    (:func:`~coulomb_tether.screening.screening_factor` at order 0)."""
+    if k == 0:
+        A[0, e] = math.exp(-inv * A[0, ln])
+        A[0, f] = screening_factor(inv * A[0, ln], yukawa)
+        return
+    se = 0.0
+    for j in range(1, k + 1):
+        se += j * A[j, ln] * A[k - j, e]
+    A[k, e] = -inv * se / k
+    if yukawa:
+        sf = 0.0
+        for i in range(k + 1):
+            sf += A[i, e] * A[k - i, ln]
+        A[k, f] = A[k, e] + inv * sf
+    else:
+        A[k, f] = A[k, e]
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
 def _reference_series(A, p, t0, prm):
     """The reference's series about ``t0`` into ``A``; returns ``(moving, L_ref,
@@ -471,20 +494,8 @@ def _reference_series(A, p, t0, prm):
         A[k, _QR] = sq
     if compensate:
         # f(inv L_ref) with E_r = exp(-inv L_ref): E_r' = -inv L_ref' E_r
-        A[0, _ER] = math.exp(-inv * lr)
-        A[0, _FR] = screening_factor(inv * lr, yukawa)
-        for k in range(1, p + 1):
-            se = 0.0
-            for j in range(1, k + 1):
-                se += j * A[j, _LR] * A[k - j, _ER]
-            A[k, _ER] = -inv * se / k
-            if yukawa:
-                sf = 0.0
-                for i in range(k + 1):
-                    sf += A[i, _ER] * A[k - i, _LR]
-                A[k, _FR] = A[k, _ER] + inv * sf
-            else:
-                A[k, _FR] = A[k, _ER]
+        for k in range(p + 1):
+            _screening_order(A, k, _LR, _ER, _FR, inv, yukawa)
     return True, lr, 0.0, 1.0
 
 
@@ -689,21 +700,7 @@ def jet_relative(X, A, p, prm, t0):
         A[k, _QC] = qc
         if inv != 0.0:
             # plasma: the force sees Q f(L / lambda_d), f = E or E (1 + inv L)
-            if k == 0:
-                A[0, _E] = math.exp(-inv * L0)
-                A[0, _F] = screening_factor(inv * L0, yukawa)
-            else:
-                se = 0.0
-                for j in range(1, k + 1):
-                    se += A[j, _DL] * A[k - j, _E]
-                A[k, _E] = -inv * se / k
-                if yukawa:
-                    sf = 0.0
-                    for i in range(k + 1):
-                        sf += A[i, _E] * A[k - i, _L]
-                    A[k, _F] = A[k, _E] + inv * sf
-                else:
-                    A[k, _F] = A[k, _E]
+            _screening_order(A, k, _L, _E, _F, inv, yukawa)
             sg = 0.0
             for i in range(k + 1):
                 sg += A[i, _QC] * A[k - i, _F]

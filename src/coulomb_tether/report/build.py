@@ -178,23 +178,29 @@ def _build_in_workers(todo, ctx, jobs, done):
     """Build ``todo`` in ``jobs`` fresh worker processes; ``done(e, result)`` as each
     finishes.
 
-    First the workers compile the kernel families of :mod:`coulomb_tether.precompile`
-    side by side, one family each (handing out the entries at once made both workers
-    compile the general kernels, each for itself); then they take the entries in report
-    order, each the next one when it is free, and find their kernels in the disk cache.
+    First the workers compile the kernel families of :mod:`coulomb_tether.precompile`'s
+    first stage side by side, one family each (handing out the entries at once made
+    both workers compile the same kernels, each for itself); then one compiles the later
+    stages while the others take the entries in report order, each the next one when it
+    is free, and find their kernels in the disk cache.
     A worker process that dies fails its entry (the page says so).
     """
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    from ..precompile import FAMILIES, compile_family
+    from ..precompile import STAGES, compile_family
 
     # spawn: a fresh interpreter, not a fork of this one and its threads
     with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
         # (a family that fails to compile is no failure of the report: each entry
         # then compiles what it needs, and reports its own error)
-        for f in [pool.submit(compile_family, name) for name in FAMILIES]:
+        first, *later = STAGES
+        for f in [pool.submit(compile_family, name) for name in first]:
             f.exception()
+        # the later stages go first in the queue: one worker compiles them while the
+        # others start on the entries (the first entries that need them come late)
+        for name in (name for stage in later for name in stage):
+            pool.submit(compile_family, name)
         futures = {pool.submit(_worker_build, e.key, ctx.full): e for e in todo}
         for f in as_completed(futures):
             try:
