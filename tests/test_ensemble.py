@@ -283,6 +283,11 @@ import json, numpy as np, coulomb_tether as ct
 from coulomb_tether.dynamics import engine, observe
 short = {"simulation.duration": 3600.0, "simulation.samples": 11}
 two = {"initial.dL": np.array([0.1, 0.2])}
+from coulomb_tether.dynamics import taylor
+ct.simulate(ct.load_scenario("radial-regulation").replace(short))
+# a first radial run compiles the lean series alone
+lean_first = [len(f.signatures) for f in (taylor.jet_ltv, taylor._thrust_order,
+                                          taylor._reference_series)]
 for name in ("radial-regulation", "along-track-regulation"):
     scn = ct.load_scenario(name).replace(short)
     ct.simulate(scn, model="nonlinear")
@@ -293,13 +298,14 @@ ct.simulate(scn, model="nonlinear")
 ct.simulate_ensemble(scn, two)
 sigs = {f.__name__: [[str(a) for a in s] for s in f.signatures]
         for f in (observe._observe_series, observe._geometry, engine._step_batch)}
-print(json.dumps({"series_only": series_only, "sigs": sigs}))
+print(json.dumps({"series_only": series_only, "sigs": sigs, "lean_first": lean_first}))
 """
     # an empty cache: a dispatcher lists only what it compiled in this process
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, env=env).stdout
     got = json.loads(out.splitlines()[-1])
+    assert got["lean_first"] == [0, 0, 0]
     assert got["series_only"] == 0
     # the inertial runs (the pair's): one stepper kind, shared by the run and the ensemble
     assert len(got["sigs"]["_step_batch"]) == 1, got["sigs"]["_step_batch"]

@@ -303,8 +303,21 @@ def integrate_series(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, 
     """:func:`integrate_batch` for runs the series covers (the caller checked:
     :func:`uses_series`), one by one; compiles no Runge-Kutta stepper."""
     for r in range(Y0.shape[0]):
-        status[r], t_stop[r], n_steps[r] = taylor.integrate_run(
-            model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps, out[r])
+        # each run on the kernel integrate() gives it alone (the same bits either way)
+        if _lean_run(model, P[r]):
+            status[r], t_stop[r], n_steps[r] = taylor.integrate_run_lean(
+                model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps, out[r])
+        else:
+            status[r], t_stop[r], n_steps[r] = taylor.integrate_run(
+                model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps, out[r])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _lean_run(model, p):
+    """True for the runs of the lean kernels: the constant linear model, and relative
+    runs of :func:`~.equations.lean` (the series' :data:`~.taylor.LEAN_SERIES` and the
+    pair's :data:`LEAN` stepper)."""
+    return model == _LINEAR or (model == _RELATIVE and lean(p))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -576,10 +589,10 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
     -------
     (status, t_stop, n_steps)
     """
+    lean_run = _lean_run(model, p)
     if uses_series(model, p, rtol):
-        return taylor.integrate_run(model, y0, p, t_eval, rtol, atol, contact, max_steps,
-                                    out)
-    lean_run = model == _LINEAR or (model == _RELATIVE and lean(p))
+        kernel = taylor.integrate_run_lean if lean_run else taylor.integrate_run
+        return kernel(model, y0, p, t_eval, rtol, atol, contact, max_steps, out)
     kernel = _integrate_lean if lean_run else _integrate_any
     return kernel(model, y0, p, t_eval, rtol, atol, contact, max_steps, out)
 

@@ -69,6 +69,16 @@ from .layout import (C1, C2, COMPENSATE, CONFIG, FEEDFORWARD, GAINS, INV_DEBYE, 
 from .ltv import H_DA, H_IDL, H_IDR, H_L0, H_M, H_NB, HEADER, _basis
 from .ltv import N as _NX
 
+#: what :func:`integrate_run_lean` and :func:`integrate_run` are compiled for: a lean
+#: run (:func:`~.equations.lean`: charge control about a constant reference, no limit,
+#: no thrusters or perturbations, in vacuum; or the constant linear model), whose
+#: kernels leave the other laws' series and events out (a compile-time constant: numba
+#: prunes their branches, so a first radial run compiles less), or any run. A lean run
+#: gets the same arithmetic from both, but not always the same bits: the compiler fuses
+#: multiply-adds by the shape of the code around them (on W1, 1821 of 2001 samples
+#: differ, by at most 3.6e-15 in units of L0). The rule gives a run one kernel, alone
+#: and in any ensemble (:func:`~.engine.integrate_series`).
+LEAN_SERIES, ANY_SERIES = None, 1
 #: model codes the series covers (:data:`~.equations.MODELS`)
 RELATIVE, LINEAR, LTV = 0, 2, 3
 #: the loosest relative tolerance given to the series: looser ones go to the
@@ -533,6 +543,12 @@ def _hill_series(A, p, t0, a0, a1, a2, col):
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
 def jet_relative(X, A, p, prm, t0):
+    """:func:`_jet_relative` for any run (see there)."""
+    return _jet_relative(ANY_SERIES, X, A, p, prm, t0)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def _jet_relative(kind, X, A, p, prm, t0):
     """Taylor coefficients 1..p of the relative equations into ``X``, about the time
     ``t0`` (tau); returns the charge limit's branch (1 or -1: the charge is held at
     +-q_max; 0: it is not).
@@ -568,9 +584,15 @@ def jet_relative(X, A, p, prm, t0):
     yukawa = prm[YUKAWA] != 0.0
     qmax = prm[Q_MAX]
     code, caz, cel, crate = thrust_gains(prm)
-    moving, lref, qref, fref = _reference_series(A, p, t0, prm)
+    if kind is LEAN_SERIES:
+        # a constant reference in vacuum: what _reference_series gives at rest
+        lr, _, lrdd = reference_state(t0, prm)
+        moving, lref, fref = False, lr, 1.0
+        qref = reference_charge(lr, lrdd, prm[Q_REF], prm[FEEDFORWARD] != 0.0)
+    else:
+        moving, lref, qref, fref = _reference_series(A, p, t0, prm)
+        _perturbation_series(A, p, t0, prm)
     divide = moving and inv != 0.0 and prm[COMPENSATE] != 0.0
-    _perturbation_series(A, p, t0, prm)
     branch = 0.0
     pending = False             # at the limit: the first moving coefficient decides
     for a in range(3):
@@ -687,7 +709,9 @@ def jet_relative(X, A, p, prm, t0):
         A[k, _G] = ge
         A[k, _Q] = _commanded(A, k, moving, divide, lr2, qref, fref)
         qc = A[k, _Q]
-        if qmax > 0.0:
+        if kind is LEAN_SERIES:
+            pass
+        elif qmax > 0.0:
             if k == 0:
                 # order 0 is clipped as the right-hand side clips it, on any branch
                 branch, pending = _limit_start(qc, qmax)
@@ -698,7 +722,9 @@ def jet_relative(X, A, p, prm, t0):
                 if branch != 0.0:
                     qc = 0.0
         A[k, _QC] = qc
-        if inv != 0.0:
+        if kind is LEAN_SERIES:
+            A[k, _QF] = qc
+        elif inv != 0.0:
             # plasma: the force sees Q f(L / lambda_d), f = E or E (1 + inv L)
             _screening_order(A, k, _L, _E, _F, inv, yukawa)
             sg = 0.0
@@ -707,7 +733,9 @@ def jet_relative(X, A, p, prm, t0):
             A[k, _QF] = sg
         else:
             A[k, _QF] = qc
-        if code != 0.0:
+        if kind is LEAN_SERIES:
+            pass
+        elif code != 0.0:
             _thrust_order(X, A, k, code, caz, cel, crate, lref, moving)
         # s = Q L^-3, the Coulomb term s r and the gravity (1 - s^-3) rho of both craft
         sq = 0.0
@@ -960,9 +988,17 @@ def _jet(model, X, A, p, prm, t):
     """Coefficients 1..p of ``model`` about the state in row 0 of ``X`` at time ``t``;
     returns the charge limit's branch (:func:`jet_relative`, :func:`jet_ltv`; 0 for the
     constant-coefficient linear model)."""
+    return _jet_kind(ANY_SERIES, model, X, A, p, prm, t)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _jet_kind(kind, model, X, A, p, prm, t):
+    """:func:`_jet` compiled for ``kind`` (:data:`LEAN_SERIES` or :data:`ANY_SERIES`)."""
     if model == RELATIVE:
-        return jet_relative(X, A, p, prm, t)
-    if model == LTV:
+        return _jet_relative(kind, X, A, p, prm, t)
+    if kind is LEAN_SERIES:
+        pass
+    elif model == LTV:
         return jet_ltv(X, A, p, prm, t)
     jet_linear(X, p, prm)
     return 0.0
@@ -1130,6 +1166,23 @@ def _cut_crossing(X, p, n, h, code, az0, ym):
 
 @njit(cache=True, error_model="numpy", fastmath=_FMA)
 def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
+    """:func:`_integrate_run` for any run the series covers."""
+    return _integrate_run(ANY_SERIES, model, y0, prm, t_eval, rtol, atol, contact,
+                          max_steps, out)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FMA)
+def integrate_run_lean(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
+    """:func:`_integrate_run` for a lean run (:data:`LEAN_SERIES`; the caller checked
+    :func:`~.equations.lean`, or that the model is the constant linear one): the
+    arithmetic of :func:`integrate_run` (to the last bits, :data:`LEAN_SERIES`), with
+    less to compile."""
+    return _integrate_run(LEAN_SERIES, model, y0, prm, t_eval, rtol, atol, contact,
+                          max_steps, out)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+def _integrate_run(kind, model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     """Integrate one run of ``model`` by Taylor series, sampling at ``t_eval``.
 
     Arguments as one run of :func:`coulomb_tether.dynamics.engine.integrate_batch`:
@@ -1181,7 +1234,7 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     while t < t_end:
         if steps >= max_steps:
             return 4, t, steps
-        branch = _jet(model, X, A, p, prm, t)
+        branch = _jet_kind(kind, model, X, A, p, prm, t)
         n0 = 0.0
         n1 = 0.0
         n2 = 0.0
@@ -1192,7 +1245,9 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
         scale = max(n0, floor)
         # (a zero coefficient gives an infinite radius: the series is the solution)
         h = min((scale / n1) ** e1, (scale / n2) ** e2) * shrink
-        if limited:
+        if kind is LEAN_SERIES:
+            pass
+        elif limited:
             h = min(h, _charge_radius(A, p, prm[Q_MAX]) * shrink)
         if not (h > 0.0):                    # NaN: non-finite coefficients
             return 2, t, steps
@@ -1202,7 +1257,9 @@ def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
         if last:
             h = t_end - t
         t_new = t_end if last else t + h
-        if model != LINEAR:
+        if kind is LEAN_SERIES:
+            pass
+        elif model != LINEAR:
             corner = _ramp_corner(prm, t, t_new)
             if corner < t_new:
                 t_new, h = corner, corner - t
