@@ -423,8 +423,10 @@ MUTANTS = [
            "return model == _LINEAR and (model == _RELATIVE and lean(p))",
            ("tests/test_taylor.py", "tests/test_ensemble.py")),
     Mutant("engine-series-batch-rows", PKG + "dynamics/engine.py",
-           "contact[r], max_steps, out[r])", "contact[r], max_steps, out[0])",
-           ("tests/test_ensemble.py",)),
+           "integrate_run_lean(\n                model, Y0[r], P[r], t_eval, rtol, atol, "
+           "contact[r], max_steps, out[r])",
+           "integrate_run_lean(\n                model, Y0[r], P[r], t_eval, rtol, atol, "
+           "contact[r], max_steps, out[0])", ("tests/test_ensemble.py",)),
     Mutant("linear-psi-dl-disturbance", PKG + "configurations/base.py",
            "    return [0, -2 * rate / l_ref, 0, -accel, 0, 0]",
            "    return [0, -1 * rate / l_ref, 0, -accel, 0, 0]",
