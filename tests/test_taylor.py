@@ -52,6 +52,13 @@ def _measured_order(errors, ratio=2.0):
     return np.log(e[:-1] / e[1:]) / np.log(ratio)
 
 
+def _fixed_step_errors(model, y0, prm, p, T, runs, ref):
+    """Max-norm errors against ``ref`` of the series of order ``p`` over [0, T] in
+    ``steps`` fixed steps, for each of ``runs``."""
+    return [np.abs(taylor.propagate_fixed(model, y0, prm, p, T / steps, steps) - ref).max()
+            for steps in runs]
+
+
 @pytest.mark.parametrize("p", [4, 6, 8])
 def test_order_of_convergence_on_the_linear_model_against_expm(w1, p):
     """Global error of order p at fixed steps: halving h divides it by 2^p."""
@@ -61,11 +68,8 @@ def test_order_of_convergence_on_the_linear_model_against_expm(w1, p):
     x0 = rng.normal(size=6)
     T = 4.0
     exact = expm(A * T) @ x0
-    errors = []
-    for steps in (64, 128, 256):
-        y = taylor.propagate_fixed(MODELS["linear"], x0, linear_params(A), p, T / steps,
-                                   steps)
-        errors.append(np.abs(y - exact).max())
+    errors = _fixed_step_errors(MODELS["linear"], x0, linear_params(A), p, T, (64, 128, 256),
+                                exact)
     assert _measured_order(errors) == pytest.approx([p, p], abs=0.25), errors
 
 
@@ -80,10 +84,7 @@ def test_order_of_convergence_on_the_charge_only_equations(p, plasma, runs):
     T = 3.0
     problem = replace(w1, tau=np.linspace(0.0, T, 61))        # macro steps of 0.05
     ref = propagate_reference(problem)[0][-1].astype(float)
-    errors = []
-    for steps in runs:
-        y = taylor.propagate_fixed(MODELS["relative"], w1.y0, w1.p, p, T / steps, steps)
-        errors.append(np.abs(y - ref).max())
+    errors = _fixed_step_errors(MODELS["relative"], w1.y0, w1.p, p, T, runs, ref)
     assert min(errors) > 1e-13                  # above the rounding floor
     assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
 
@@ -223,9 +224,8 @@ def test_order_of_convergence_with_the_thrust_laws(name, p, runs):
     status = engine._integrate_any(MODELS["relative"], problem.y0, problem.p,
                                    np.array([0.0, T]), 1e-14, 1e-16, 0.0, 10**7, ref)[0]
     assert status == 0
-    errors = [np.abs(taylor.propagate_fixed(MODELS["relative"], problem.y0, problem.p, p,
-                                            T / steps, steps) - ref[-1]).max()
-              for steps in runs]
+    errors = _fixed_step_errors(MODELS["relative"], problem.y0, problem.p, p, T, runs,
+                                ref[-1])
     assert min(errors) > 1e-14                  # above the reference's error
     assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
 
@@ -596,11 +596,7 @@ def test_order_of_convergence_beyond_charge_only(case, p, runs):
     T = 3.0
     ref = _pair_state(problem, T, 1e-14)
     ref_error = np.abs(ref - _pair_state(problem, T, 1e-13)).max()
-    errors = []
-    for steps in runs:
-        y = taylor.propagate_fixed(MODELS["relative"], problem.y0, problem.p, p,
-                                   T / steps, steps)
-        errors.append(np.abs(y - ref).max())
+    errors = _fixed_step_errors(MODELS["relative"], problem.y0, problem.p, p, T, runs, ref)
     assert min(errors) > 100 * ref_error, (errors, ref_error)
     assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
 
@@ -779,10 +775,7 @@ def test_ltv_order_of_convergence_about_a_smooth_profile(p, runs):
 
     ref = pair(1e-14)
     ref_error = np.abs(ref - pair(1e-13)).max()
-    errors = []
-    for steps in runs:
-        y = taylor.propagate_fixed(MODELS["ltv"], x0, prm, p, T / steps, steps)
-        errors.append(np.abs(y - ref).max())
+    errors = _fixed_step_errors(MODELS["ltv"], x0, prm, p, T, runs, ref)
     assert min(errors) > 100 * ref_error, (errors, ref_error)
     assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
 
