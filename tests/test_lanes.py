@@ -97,7 +97,7 @@ def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, v
     problem, Y0, P = _nonlinear_case(name, overrides, dynamics)
     if dynamics == "relative":
         assert bool(lean(problem.p)) == vectorised
-    assert engine.uses_series(MODELS[dynamics], problem.p, problem.rtol) == series
+    assert engine.uses_series(MODELS[dynamics], problem.rtol) == series
     for method in METHODS if series else ("rule",):
         _assert_runs_equal_singles(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
                                    problem.atol, np.zeros(RUNS), method=method)
@@ -115,8 +115,7 @@ def test_a_mixed_batch_gives_each_run_the_bits_of_its_single_run():
     for c, case in enumerate(cases[1:], 1):
         _, Yc, Pc = _nonlinear_case(*case)
         Y0[c::len(cases)], P[c::len(cases)] = Yc[c::len(cases)], Pc[c::len(cases)]
-    kinds = [bool(engine.uses_series(0, P[k], problem.rtol)) for k in range(RUNS)]
-    assert all(kinds)
+    assert engine.uses_series(0, problem.rtol)      # every run of the batch, then
     _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,
                                np.zeros(RUNS))
 
@@ -142,8 +141,7 @@ def test_a_mixed_batch_of_thrust_runs_gives_each_run_the_bits_of_its_single_run(
                                                  "psi_rate": 3.0 * problem.omega,
                                                  "phi_rate": 0.0},
                                 problem.l0, problem.omega, *problem.masses)
-    kinds = [bool(engine.uses_series(0, P[k], problem.rtol)) for k in range(RUNS)]
-    assert all(kinds)
+    assert engine.uses_series(0, problem.rtol)      # every run of the batch, then
     _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,
                                np.zeros(RUNS))
 

@@ -244,7 +244,7 @@ def test_thrust_scenarios_agree_with_the_pair(name):
     both at rtol 1e-13 (measured: along-track 4.3e-14 m, 1.6e-15 rad in 34 steps
     against the pair's 110; orbit-normal 2.5e-14 m, 1.3e-15 rad in 24 steps)."""
     problem = build(load_scenario(name))
-    assert engine.uses_series(MODELS["relative"], problem.p, problem.rtol)
+    assert engine.uses_series(MODELS["relative"], problem.rtol)
     series, steps = _run(problem, problem.y0, 1e-13, 1e-15)
     pair, pair_steps = _run(problem, problem.y0, 1e-13, 1e-15, engine._integrate_any)
     assert steps < 40 and pair_steps > 2 * steps
@@ -346,31 +346,38 @@ def test_w2_runs_against_the_extended_precision_reference(w1):
 
 def test_the_rule_sends_only_smooth_covered_runs_to_the_series():
     relative, linear = MODELS["relative"], MODELS["linear"]
-    charge_only = build(load_scenario("radial-regulation")).p
-    assert engine.uses_series(relative, charge_only, 5e-12)
-    assert engine.uses_series(relative, charge_only, taylor.RTOL_MAX)
-    assert not engine.uses_series(relative, charge_only, 2 * taylor.RTOL_MAX)
-    assert not engine.uses_series(MODELS["inertial"], charge_only, 5e-12)
-    assert engine.uses_series(linear, linear_params(np.eye(3)), 5e-12)
-    assert engine.uses_series(MODELS["ltv"], charge_only, 5e-12)     # thrusters included
-    assert not engine.uses_series(MODELS["ltv"], charge_only, 2 * taylor.RTOL_MAX)
+    assert engine.uses_series(relative, 5e-12)
+    assert engine.uses_series(relative, taylor.RTOL_MAX)
+    assert not engine.uses_series(relative, 2 * taylor.RTOL_MAX)
+    assert not engine.uses_series(relative, 0.0)          # pure absolute: the pair
+    assert not engine.uses_series(MODELS["inertial"], 5e-12)
+    assert engine.uses_series(linear, 5e-12)
+    assert engine.uses_series(MODELS["ltv"], 5e-12)     # thrusters included
+    assert not engine.uses_series(MODELS["ltv"], 2 * taylor.RTOL_MAX)
     assert taylor.RTOL_MAX == 1e-8                      # as README.md says
-    for overrides in ({"plasma.debye_length": 40.0},
-                      {"plasma.debye_length": 40.0, "plasma.screening": "yukawa",
-                       "plasma.compensate": False}):
-        p = build(load_scenario("radial-regulation").replace(overrides)).p
-        assert engine.uses_series(relative, p, 5e-12), overrides
-    # every relative run: with or without the thrust laws, reference profiles, the
-    # charge limit, perturbations; the inertial form of the same runs stays on the pair
-    for name, overrides in (("radial-regulation", {"control.q_max": 2e-6}),
+    # every relative run goes to the series, whatever its parameters: plasma, the thrust
+    # laws, reference profiles, the charge limit, perturbations. engine.integrate gives
+    # it the bits of the series kernel the rule names (lean or not), over a short span
+    for name, overrides in (("radial-regulation", {"plasma.debye_length": 40.0}),
+                            ("radial-regulation", {"plasma.debye_length": 40.0,
+                                                   "plasma.screening": "yukawa",
+                                                   "plasma.compensate": False}),
+                            ("radial-regulation", {}),
+                            ("radial-regulation", {"control.q_max": 2e-6}),
                             ("radial-expand", {}), ("radial-expand-smooth", {}),
                             ("radial-regulation", SRP), *((n, {}) for n in THRUST),
                             ("along-track-srp", {}), ("orbit-normal-expand", {}),
                             ("orbit-normal-regulation", {"control.q_max": 2e-6})):
-        p = build(load_scenario(name).replace(overrides)).p
-        assert engine.uses_series(relative, p, 5e-12), name
-        assert not engine.uses_series(relative, p, 2 * taylor.RTOL_MAX), name
-        assert not engine.uses_series(MODELS["inertial"], p, 5e-12), name
+        problem = build(load_scenario(name).replace(overrides))
+        tau = problem.tau[:40]
+        kernel = (taylor.integrate_run_lean if engine._lean_run(relative, problem.p)
+                  else taylor.integrate_run)
+        got, want = np.zeros((tau.size, 12)), np.zeros((tau.size, 12))
+        assert engine.integrate(relative, problem.y0, problem.p, tau, problem.rtol,
+                                problem.atol, 0.0, 10**6, got) == kernel(
+            relative, problem.y0, problem.p, tau, problem.rtol, problem.atol, 0.0, 10**6,
+            want), name
+        assert np.array_equal(got, want), name
 
 
 def test_step_size_underflow_and_the_step_budget(w1):
@@ -413,7 +420,7 @@ def test_plasma_runs_against_the_extended_precision_reference(plasma, bound):
     scn = load_scenario("radial-regulation").replace(
         {**plasma, "simulation.duration": 86400.0, "simulation.samples": 481})
     problem = build(scn)
-    assert engine.uses_series(MODELS["relative"], problem.p, problem.rtol)
+    assert engine.uses_series(MODELS["relative"], problem.rtol)
     ref = observe_nonlinear(problem, propagate_reference(problem)[0].astype(float))
     out = np.empty((problem.tau.size, 12))
     status, _, steps = engine.integrate(MODELS["relative"], problem.y0, problem.p,
@@ -450,7 +457,7 @@ def test_the_dataset_names_the_integrator_that_ran():
 def test_edge_cases_match_the_pair(w1):
     """Found in review: rtol = 0 (pure absolute) goes to the pair; an empty sample set
     leaves every output untouched; every sample at a step's end is the step's state."""
-    assert not engine.uses_series(MODELS["relative"], w1.p, 0.0)
+    assert not engine.uses_series(MODELS["relative"], 0.0)
     n = 3
     P = np.broadcast_to(w1.p, (n, w1.p.size)).copy()
     Y0 = np.repeat(w1.y0[None], n, axis=0)
@@ -624,7 +631,7 @@ AGREEMENT = {"perturbed": 1e-12,                           # measured 2.5e-13
 @pytest.mark.parametrize("case", GENERAL)
 def test_the_series_agrees_with_the_pair_beyond_charge_only(case, monkeypatch):
     problem = _general(case)
-    assert engine.uses_series(MODELS["relative"], problem.p, problem.rtol)
+    assert engine.uses_series(MODELS["relative"], problem.rtol)
     series = propagate(problem)
     across = np.empty_like(series)
     if problem.p[REF_KIND] == 1.0:
@@ -799,7 +806,7 @@ LTV_AGREEMENT = {"ramp": 5e-13,                               # measured 6.3e-14
 @pytest.mark.parametrize("case", LTV)
 def test_ltv_series_agrees_with_the_pair(case, monkeypatch):
     problem, prm, x0, da = _ltv(case)
-    assert engine.uses_series(MODELS["ltv"], prm, problem.rtol)
+    assert engine.uses_series(MODELS["ltv"], problem.rtol)
     series = linear.propagate_time_varying(problem, x0, da)
     monkeypatch.setattr(engine, "integrate", engine._integrate_any)
     pair = linear.propagate_time_varying(replace(problem, rtol=1e-13, atol=1e-15), x0, da)

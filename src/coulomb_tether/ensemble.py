@@ -1,8 +1,9 @@
 """Ensembles: many nonlinear runs of one scenario with varied initial conditions.
 
 ``simulate_ensemble(scenario, initial)`` integrates every run with the compiled engine
-in parallel (threads over blocks of runs, in compiled code that holds no GIL). Runs are independent and deterministic, so the
-result does not depend on the number of threads: parallel equals serial bit for bit.
+in parallel (threads over blocks of runs, in compiled code that holds no GIL). Runs are
+independent and deterministic, so the result does not depend on the number of threads:
+parallel equals serial bit for bit.
 
 Memory stays bounded: each thread integrates one block of runs at a time into its own
 buffer and observes it there, in compiled code, writing the channels straight into the
@@ -248,7 +249,7 @@ def _run(scenario, problem, arrays, n, mode, tail, settle_dL, chunk, threads, pr
     scales = np.array([m1, m2, problem.l0, problem.q0, problem.omega])
     workers = numba.get_num_threads() if threads is None else threads
     # every run has the parameters of problem.p: the rule gives them all one engine
-    series_only = bool(_engine.uses_series(MODELS[dynamics], problem.p, problem.rtol))
+    series_only = bool(_engine.uses_series(MODELS[dynamics], problem.rtol))
     for start in range(0, n, chunk):
         stop = min(start + chunk, n)
         k = stop - start

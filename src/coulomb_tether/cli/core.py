@@ -34,7 +34,7 @@ def register(sub):
                    help="which models to run (default: both)")
     p.add_argument("--engine", choices=("numba", "scipy", "heyoka"), default="numba",
                    help="nonlinear propagation engine (default: numba, a Taylor series for "
-                   "charge-only runs and Verner 9(8) for the rest; scipy: "
+                   "the relative form and the linear models, Verner 9(8) for the inertial form; scipy: "
                    "solve_ivp on the same right-hand side, an independent integrator, not "
                    "an independent model; heyoka is optional and falls back to numba when "
                    "missing)")

@@ -289,7 +289,7 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
     """
     if t_eval.size == 0:
         return                  # nothing to sample: every output left untouched
-    if Y0.shape[0] > 0 and uses_series(model, P[0], rtol):
+    if uses_series(model, rtol):
         integrate_series(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
                          t_stop, n_steps)
         return
@@ -321,16 +321,16 @@ def _lean_run(model, p):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def uses_series(model, p, rtol):
-    """True when a run of ``model`` with parameters ``p`` at relative tolerance
-    ``rtol`` is integrated by Taylor series (:mod:`.taylor`), else by Verner's pair.
+def uses_series(model, rtol):
+    """True when a run of ``model`` at relative tolerance ``rtol`` is integrated by
+    Taylor series (:mod:`.taylor`), else by Verner's pair.
 
     The rule (:func:`~.taylor.covers`): the series for the models it covers (the
     relative equations, whatever their thrust law, reference profile, charge limit,
     perturbations or plasma, and the linear models, constant or about a moving
     reference) at ``0 < rtol <= taylor.RTOL_MAX``; the pair for the inertial form, and
-    for looser tolerances. ``p`` is not read: a relative run's parameters no longer pick
-    its engine.
+    for looser tolerances. A run's parameters do not pick its engine (they pick its
+    kernel: :func:`_lean_run`).
     """
     return taylor.covers(model, rtol)
 
@@ -590,7 +590,7 @@ def integrate(model, y0, p, t_eval, rtol, atol, contact, max_steps, out):
     (status, t_stop, n_steps)
     """
     lean_run = _lean_run(model, p)
-    if uses_series(model, p, rtol):
+    if uses_series(model, rtol):
         kernel = taylor.integrate_run_lean if lean_run else taylor.integrate_run
         return kernel(model, y0, p, t_eval, rtol, atol, contact, max_steps, out)
     kernel = _integrate_lean if lean_run else _integrate_any

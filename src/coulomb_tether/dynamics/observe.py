@@ -503,8 +503,9 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
     for 12 s on an empty cache; these threads need no compilation of their own).
 
     Each block of ``block`` runs is one :func:`coulomb_tether.dynamics.engine.integrate_batch`
-    (runs side by side in vector lanes); every run's result is the one it gets alone, so
-    the result does not depend on the number of threads or the block size.
+    (the series: run by run; the pair: runs side by side in vector lanes); every run's
+    result is the one it gets alone, so the result does not depend on the number of
+    threads or the block size.
     """
     args = (SERIES_ONLY if series_only else ANY_ENGINE, model, Y0, P, t_eval, rtol, atol,
             contact, max_steps, scales, inertial, rows, first, first_tail, mode, options,

@@ -107,7 +107,7 @@ def integrator_name(problem, engine="numba", dynamics=None):
         if heyoka_peer.available():
             return "heyoka Taylor integrator"
     dynamics = dynamics or problem.dynamics
-    if _engine.uses_series(MODELS[dynamics], problem.p, problem.rtol):
+    if _engine.uses_series(MODELS[dynamics], problem.rtol):
         from .taylor import order
 
         return f"Taylor series of order {order(problem.rtol)}, Jorba-Zou step"
