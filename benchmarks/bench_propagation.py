@@ -7,7 +7,8 @@ W2: 1,024 runs with randomised initial conditions (dL0 in [-1, 1] m, angles in
 Engines, all measured here, now:
 - ours:     coulomb_tether's engine as ``simulate`` runs it: for these charge-only runs
             the Taylor series of :mod:`coulomb_tether.dynamics.taylor` (the rule of
-            ``engine.uses_series``), Encke relative form, one run per thread for W2; at
+            ``engine.uses_series``), Encke relative form; for W2 eight runs side by
+            side in the vector lanes of each thread (``taylor.integrate_lanes``); at
             the default tolerance and at heyoka's accuracy;
 - pair:     the engine's Runge-Kutta stepper (Verner's 9(8) pair with its 8th-order
             interpolant), which the rule keeps for every other run, on W1;
@@ -221,14 +222,14 @@ def rhs_cost():
 
 def jet_cost(order):
     """Seconds per Taylor series of the charge-only equations to ``order`` (one
-    :func:`coulomb_tether.dynamics.taylor.jet_relative`)."""
+    :func:`coulomb_tether.dynamics.taylor.jet_lean`, the kernel of these runs)."""
     from numba import njit
 
     @njit(error_model="numpy")
     def loop(X, A, p, prm, reps):
         for _ in range(reps):
             X[0, 0] += 1e-30
-            taylor.jet_relative(X, A, p, prm, 0.0)
+            taylor.jet_lean(X, A, p, prm, 0.0)
         return X[p, 0]
 
     problem = build(ct.load_scenario("radial-regulation"))
@@ -238,6 +239,31 @@ def jet_cost(order):
     loop(X, A, order, problem.p, 10)
     reps = 20_000
     return _best(lambda: loop(X, A, order, problem.p, reps), 5)[0] / reps
+
+
+def jet_lanes_cost(order):
+    """Seconds per run of a Taylor series of the charge-only equations to ``order``
+    computed for :data:`~coulomb_tether.dynamics.simd.WIDTH` runs side by side (one
+    :func:`coulomb_tether.dynamics.taylor.jet_lanes`, divided by the width)."""
+    from numba import njit
+
+    from coulomb_tether.dynamics.simd import WIDTH
+
+    @njit(error_model="numpy")
+    def loop(X, A, p, PL, reps):
+        for _ in range(reps):
+            X[0, 0, 0] += 1e-30
+            taylor.jet_lanes(X, A, p, PL)
+        return X[p, 0, 0]
+
+    problem = build(ct.load_scenario("radial-regulation"))
+    X = np.zeros((order + 1, 12, WIDTH))
+    X[0] = problem.y0[:, None]
+    A = np.zeros((order + 1, taylor.NAUX, WIDTH))
+    PL = np.repeat(np.array(taylor.lean_values(problem.p, 0.0))[:, None], WIDTH, axis=1)
+    loop(X, A, order, PL, 10)
+    reps = 20_000
+    return _best(lambda: loop(X, A, order, PL, reps), 5)[0] / reps / WIDTH
 
 
 def _heyoka_steps(problem, ta):
@@ -418,10 +444,11 @@ def w2(small):
         _many(prob, Y0[:min(n, 64)], cores, np.empty_like(par[:min(n, 64)]),
               steps[:min(n, 64)])
         p = taylor.order(prob.rtol)
-        t_jet = jet_cost(p)
+        t_jet = jet_lanes_cost(p)
         mean = steps[:min(n, 64)].mean()
         print(f"  work, {label:<11}: {mean:.0f} steps x order {p} a run; series floor "
-              f"{1 / (mean * t_jet):.0f} runs/s a thread ({t_jet * 1e6:.2f} us a series)")
+              f"{1 / (mean * t_jet):.0f} runs/s a thread ({t_jet * 1e6:.2f} us a series "
+              f"a run in the lanes, {jet_cost(p) * 1e6:.2f} us alone)")
     batches = []
     if heyoka_available():
         ta = heyoka_integrator(problem)

@@ -8,9 +8,11 @@ plasma, the inertial and the linear models), and when some lanes stop early and 
 the next run.
 
 Every relative run and the linear model go to the Taylor series by the engine's rule
-(:func:`~coulomb_tether.dynamics.engine.uses_series`), one run at a time; ``method =
-"pair"`` sends them to the Runge-Kutta lanes instead (the stepper the rule uses for
-the inertial form and looser tolerances), so both engines are held to the same
+(:func:`~coulomb_tether.dynamics.engine.uses_series`): charge-only runs side by side in
+its vector lanes (:func:`~coulomb_tether.dynamics.taylor.integrate_lanes`, while a
+single run is scalar code from the same source), every other run one at a time;
+``method = "pair"`` sends them to the Runge-Kutta lanes instead (the stepper the rule
+uses for the inertial form and looser tolerances), so both engines are held to the same
 properties.
 """
 
@@ -101,6 +103,26 @@ def test_every_lane_gets_the_bits_of_its_single_run(name, overrides, dynamics, v
     for method in METHODS if series else ("rule",):
         _assert_runs_equal_singles(MODELS[dynamics], Y0, P, problem.tau, problem.rtol,
                                    problem.atol, np.zeros(RUNS), method=method)
+
+
+def test_lean_lanes_with_parameters_of_their_own_get_the_bits_of_their_single_runs():
+    """Charge-only runs side by side in the series' vector lanes, each with its own
+    gains, masses, orbit radius and reference charge (every parameter the lanes'
+    series reads), with and without feedforward: each lane reads its own."""
+    from coulomb_tether.dynamics.layout import C1, C2, FEEDFORWARD, Q_REF, RN, W1, W2
+
+    problem, Y0, P = _nonlinear_case("radial-regulation")
+    rng = np.random.default_rng(11)
+    for col in (C1, C2, RN, Q_REF):
+        P[:, col] *= rng.uniform(0.8, 1.2, RUNS)
+    P[:, W1] = rng.uniform(0.3, 0.7, RUNS)
+    P[:, W2] = 1.0 - P[:, W1]
+    P[::3, FEEDFORWARD] = 1.0
+    assert all(lean(P[k]) for k in range(RUNS))
+    out = _assert_runs_equal_singles(0, Y0, P, problem.tau, problem.rtol, problem.atol,
+                                     np.zeros(RUNS))[0]
+    # and the parameters do reach the lanes: the runs differ
+    assert np.abs(out[:, -1] - out[0, -1]).max(axis=1)[1:].min() > 1e-6
 
 
 def test_a_mixed_batch_gives_each_run_the_bits_of_its_single_run():

@@ -301,15 +301,25 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
 def integrate_series(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, status,
                      t_stop, n_steps):
     """:func:`integrate_batch` for runs the series covers (the caller checked:
-    :func:`uses_series`), one by one; compiles no Runge-Kutta stepper."""
-    for r in range(Y0.shape[0]):
-        # each run on the kernel integrate() gives it alone (the same bits either way)
-        if _lean_run(model, P[r]):
+    :func:`uses_series`); compiles no Runge-Kutta stepper. Lean relative runs go
+    :data:`~.simd.WIDTH` side by side in vector lanes (:func:`~.taylor.integrate_lanes`),
+    the others one by one; each gets the bits :func:`integrate` gives it alone."""
+    runs = Y0.shape[0]
+    lanes = np.empty(runs, np.int64)
+    count = 0
+    for r in range(runs):
+        if model == _RELATIVE and lean(P[r]):
+            lanes[count] = r
+            count += 1
+        elif _lean_run(model, P[r]):
             status[r], t_stop[r], n_steps[r] = taylor.integrate_run_lean(
                 model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps, out[r])
         else:
             status[r], t_stop[r], n_steps[r] = taylor.integrate_run(
                 model, Y0[r], P[r], t_eval, rtol, atol, contact[r], max_steps, out[r])
+    if count > 0:
+        taylor.integrate_lanes(Y0, P, lanes[:count], t_eval, rtol, atol, contact, max_steps,
+                               out, status, t_stop, n_steps)
 
 
 @njit(cache=True, inline="always", error_model="numpy")

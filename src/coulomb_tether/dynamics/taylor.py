@@ -68,6 +68,7 @@ from .layout import (C1, C2, COMPENSATE, CONFIG, FEEDFORWARD, GAINS, INV_DEBYE, 
                      REF_SIG1, REF_T0, REF_T1, RN, W1, W2, YUKAWA)
 from .ltv import H_DA, H_IDL, H_IDR, H_L0, H_M, H_NB, HEADER, _basis
 from .ltv import N as _NX
+from .simd import WIDTH, fma, ld, row, splat, st, zero
 
 #: what :func:`integrate_run_lean` and :func:`integrate_run` are compiled for: a lean
 #: run (:func:`~.equations.lean`: charge control about a constant reference, no limit,
@@ -88,6 +89,12 @@ RTOL_MAX = 1e-8
 #: floating-point contraction only (a * b + c as one fused multiply-add, rounded once):
 #: no reassociation, so every sum keeps its order and a run its bits on a machine
 _FMA = {"contract"}
+#: no contraction: the relative series (:func:`_orders`) compiles to doubles for one run
+#: and to vectors for lanes (:func:`jet_lanes`), and the compiler's choice of which
+#: products to fuse can differ between the two; its Cauchy sums fuse explicitly
+#: (:func:`~.simd.fma`), every other operation is rounded on its own, so a lane gets
+#: the bits of its single run
+_IEEE = set()
 #: the Jorba-Zou safety: the step is rho exp(-2 - 0.7 / (p - 1))
 _SAFETY_EXP = 0.7
 
@@ -166,16 +173,17 @@ def covers(model, rtol):
     return model == LINEAR or model == LTV or model == RELATIVE
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FMA)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
 def _gravity_start(X, A, o, c, Rn):
-    """Order 0 of the gravity series of the craft at state offset ``o`` (column c)."""
-    x, y, z = X[0, o], X[0, o + 1], X[0, o + 2]
+    """Order 0 of the gravity series of the craft at state offset ``o`` (column c); on
+    doubles or vectors (:func:`_orders`)."""
+    x, y, z = ld(X, 0, o), ld(X, 0, o + 1), ld(X, 0, o + 2)
     q = (2.0 * Rn * x + x * x + y * y + z * z) / (Rn * Rn)
     s = math.sqrt(1.0 + q)
-    A[0, _QA + c] = q
-    A[0, _UA + c] = 1.0 / (s * s * s)
+    st(A, 0, _QA + c, q)
+    st(A, 0, _UA + c, 1.0 / (s * s * s))
     # 1 - s^-3 without cancellation (as :func:`.equations.gravity_difference`)
-    A[0, _CA + c] = q * (s * s + s + 1.0) / ((s + 1.0) * s * s * s)
+    st(A, 0, _CA + c, q * (s * s + s + 1.0) / ((s + 1.0) * s * s * s))
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
@@ -375,9 +383,16 @@ def _commanded(A, k, moving, divide, lr2, qref, fref):
         if divide:
             qk = _quotient(A, k, qk, _FR, _Q)
         return qk
+    return _commanded_constant(A, k, lr2, qref, fref)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def _commanded_constant(A, k, lr2, qref, fref):
+    """:func:`_commanded` about a constant reference: ``lr2`` (L_ref^2), ``qref`` and
+    ``fref`` its values (doubles or vectors, :func:`_orders`)."""
     if k == 0:
-        return (qref - lr2 * A[0, _G]) / fref
-    return -lr2 * A[k, _G] / fref
+        return (qref - lr2 * ld(A, 0, _G)) / fref
+    return -lr2 * ld(A, k, _G) / fref
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
@@ -541,13 +556,44 @@ def _hill_series(A, p, t0, a0, a1, a2, col):
         c, s = -s / (k + 1), c / (k + 1)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FMA)
+@njit(cache=True, error_model="numpy", fastmath=_IEEE)
 def jet_relative(X, A, p, prm, t0):
     """:func:`_jet_relative` for any run (see there)."""
     return _jet_relative(ANY_SERIES, X, A, p, prm, t0)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FMA)
+@njit(cache=True, error_model="numpy", fastmath=_IEEE)
+def jet_lean(X, A, p, prm, t0):
+    """:func:`_jet_relative` for a lean run (:data:`LEAN_SERIES`; the caller checked
+    :func:`~.equations.lean`)."""
+    return _jet_relative(LEAN_SERIES, X, A, p, prm, t0)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def lean_values(prm, t0):
+    """``(Rn, w1, w2, C1, C2, L_ref, q_ref)`` of a lean run at ``t0``: the parameters
+    its series reads (a lean run's reference is constant, so they do not change)."""
+    lr, _, lrdd = reference_state(t0, prm)
+    qref = reference_charge(lr, lrdd, prm[Q_REF], prm[FEEDFORWARD] != 0.0)
+    return prm[RN], prm[W1], prm[W2], prm[C1], prm[C2], lr, qref
+
+
+#: rows of the lanes' parameters (:func:`jet_lanes`): the values of :func:`lean_values`
+NLANE_PARAMS = 7
+
+
+@njit(cache=True, error_model="numpy", fastmath=_IEEE)
+def jet_lanes(X, A, p, PL):
+    """The series of :data:`~.simd.WIDTH` lean runs side by side, one per vector lane:
+    :func:`_jet_relative` for :data:`LEAN_SERIES` on ``X`` (p + 1, 12, WIDTH) and ``A``
+    (p + 1, :data:`NAUX`, WIDTH), the parameters of lane l in ``PL[:, l]``
+    (:data:`NLANE_PARAMS` rows, :func:`lean_values`). The same source as the single
+    run's, compiled on vectors: every lane gets the bits of its run's scalar series."""
+    _orders(LEAN_SERIES, X, A, p, PL, row(PL, 0), row(PL, 1), row(PL, 2), row(PL, 3),
+            row(PL, 4), row(PL, 5), row(PL, 6), 1.0, False)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_IEEE)
 def _jet_relative(kind, X, A, p, prm, t0):
     """Taylor coefficients 1..p of the relative equations into ``X``, about the time
     ``t0`` (tau); returns the charge limit's branch (1 or -1: the charge is held at
@@ -578,217 +624,243 @@ def _jet_relative(kind, X, A, p, prm, t0):
     ``tests/test_taylor.py`` holds the first coefficient equal to the right-hand side,
     and the order of the series against independent integrators.
     """
-    Rn, w1, w2 = prm[RN], prm[W1], prm[W2]
-    g1, g2 = prm[C1], prm[C2]
-    inv = prm[INV_DEBYE]
-    yukawa = prm[YUKAWA] != 0.0
-    qmax = prm[Q_MAX]
-    code, caz, cel, crate = thrust_gains(prm)
     if kind is LEAN_SERIES:
         # a constant reference in vacuum: what _reference_series gives at rest
-        lr, _, lrdd = reference_state(t0, prm)
-        moving, lref, fref = False, lr, 1.0
-        qref = reference_charge(lr, lrdd, prm[Q_REF], prm[FEEDFORWARD] != 0.0)
+        Rn, w1, w2, g1, g2, lref, qref = lean_values(prm, t0)
+        return _orders(LEAN_SERIES, X, A, p, prm, Rn, w1, w2, g1, g2, lref, qref, 1.0,
+                       False)
+    moving, lref, qref, fref = _reference_series(A, p, t0, prm)
+    _perturbation_series(A, p, t0, prm)
+    return _orders(ANY_SERIES, X, A, p, prm, prm[RN], prm[W1], prm[W2], prm[C1],
+                   prm[C2], lref, qref, fref, moving)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def _orders(kind, X, A, p, prm, Rn, w1, w2, g1, g2, lref, qref, fref, moving):
+    """The recurrences of :func:`_jet_relative`, orders 0..p, on one run (2-D ``X``,
+    ``A``: doubles) or on :data:`~.simd.WIDTH` lean runs side by side (3-D: vectors,
+    :func:`jet_lanes`). Every array access goes through :func:`~.simd.ld` and
+    :func:`~.simd.st`, so one source compiles to both; the laws a lean run lacks (the
+    charge limit, the plasma, the thrusters, a moving reference) are written on
+    doubles, in branches :data:`LEAN_SERIES` prunes at compile time. The values
+    ``Rn, w1, w2, g1, g2, lref, qref`` (doubles or vectors) are :func:`lean_values`'
+    (``lref``, ``qref`` and ``fref`` at the step's start when the reference moves)."""
+    if kind is LEAN_SERIES:
+        pass
     else:
-        moving, lref, qref, fref = _reference_series(A, p, t0, prm)
-        _perturbation_series(A, p, t0, prm)
-    divide = moving and inv != 0.0 and prm[COMPENSATE] != 0.0
-    branch = 0.0
-    pending = False             # at the limit: the first moving coefficient decides
+        inv = prm[INV_DEBYE]
+        yukawa = prm[YUKAWA] != 0.0
+        qmax = prm[Q_MAX]
+        code, caz, cel, crate = thrust_gains(prm)
+        divide = moving and inv != 0.0 and prm[COMPENSATE] != 0.0
+        branch = 0.0
+        pending = False         # at the limit: the first moving coefficient decides
     for a in range(3):
-        A[0, _R + a] = X[0, a] - X[0, 6 + a]
-    rx, ry, rz = A[0, _R], A[0, _R + 1], A[0, _R + 2]
+        st(A, 0, _R + a, ld(X, 0, a) - ld(X, 0, 6 + a))
+    rx, ry, rz = ld(A, 0, _R), ld(A, 0, _R + 1), ld(A, 0, _R + 2)
     P0 = rx * rx + ry * ry + rz * rz
     L0 = math.sqrt(P0)
-    A[0, _L] = L0
-    A[0, _M] = 1.0 / (L0 * L0 * L0)
+    st(A, 0, _L, L0)
+    st(A, 0, _M, 1.0 / (L0 * L0 * L0))
     _gravity_start(X, A, 0, 0, Rn)
     _gravity_start(X, A, 6, 1, Rn)
-    wa0 = 1.0 + A[0, _QA]
-    wb0 = 1.0 + A[0, _QA + 1]
+    wa0 = 1.0 + ld(A, 0, _QA)
+    wb0 = 1.0 + ld(A, 0, _QA + 1)
     lr2 = lref * lref
     rn2 = Rn * Rn
     for k in range(p):
         m = k + 1
         ik = 1.0 / m
         for a in range(3):
-            X[m, a] = X[k, 3 + a] * ik
-            X[m, 6 + a] = X[k, 9 + a] * ik
-            A[m, _R + a] = X[m, a] - X[m, 6 + a]
+            st(X, m, a, ld(X, k, 3 + a) * ik)
+            st(X, m, 6 + a, ld(X, k, 9 + a) * ik)
+            st(A, m, _R + a, ld(X, m, a) - ld(X, m, 6 + a))
         # squares, by symmetry: L^2 to order m, |rho|^2 of both craft to order k
-        px = 0.0
-        py = 0.0
-        pz = 0.0
-        ax = 0.0
-        ay = 0.0
-        az = 0.0
-        bx = 0.0
-        by = 0.0
-        bz = 0.0
+        px = zero(X)
+        py = zero(X)
+        pz = zero(X)
+        ax = zero(X)
+        ay = zero(X)
+        az = zero(X)
+        bx = zero(X)
+        by = zero(X)
+        bz = zero(X)
         for i in range((k + 1) // 2):
             j = m - i
-            px += A[i, 0] * A[j, 0]
-            py += A[i, 1] * A[j, 1]
-            pz += A[i, 2] * A[j, 2]
+            px = fma(ld(A, i, 0), ld(A, j, 0), px)
+            py = fma(ld(A, i, 1), ld(A, j, 1), py)
+            pz = fma(ld(A, i, 2), ld(A, j, 2), pz)
             j = k - i
-            ax += X[i, 0] * X[j, 0]
-            ay += X[i, 1] * X[j, 1]
-            az += X[i, 2] * X[j, 2]
-            bx += X[i, 6] * X[j, 6]
-            by += X[i, 7] * X[j, 7]
-            bz += X[i, 8] * X[j, 8]
+            ax = fma(ld(X, i, 0), ld(X, j, 0), ax)
+            ay = fma(ld(X, i, 1), ld(X, j, 1), ay)
+            az = fma(ld(X, i, 2), ld(X, j, 2), az)
+            bx = fma(ld(X, i, 6), ld(X, j, 6), bx)
+            by = fma(ld(X, i, 7), ld(X, j, 7), by)
+            bz = fma(ld(X, i, 8), ld(X, j, 8), bz)
         h = k // 2
+        xa, ya, za = ld(X, h, 0), ld(X, h, 1), ld(X, h, 2)
+        xb, yb, zb = ld(X, h, 6), ld(X, h, 7), ld(X, h, 8)
         if k % 2 == 0:
             # m odd: one more pair of L^2; k even: the middle square of |rho|^2
             j = m - h
-            Pm = 2.0 * ((px + A[h, 0] * A[j, 0]) + (py + A[h, 1] * A[j, 1])
-                        + (pz + A[h, 2] * A[j, 2]))
-            sa = 2.0 * (ax + ay + az) + (X[h, 0] * X[h, 0] + X[h, 1] * X[h, 1]
-                                         + X[h, 2] * X[h, 2])
-            sb = 2.0 * (bx + by + bz) + (X[h, 6] * X[h, 6] + X[h, 7] * X[h, 7]
-                                         + X[h, 8] * X[h, 8])
+            Pm = 2.0 * ((px + ld(A, h, 0) * ld(A, j, 0)) + (py + ld(A, h, 1) * ld(A, j, 1))
+                        + (pz + ld(A, h, 2) * ld(A, j, 2)))
+            sa = 2.0 * (ax + ay + az) + (xa * xa + ya * ya + za * za)
+            sb = 2.0 * (bx + by + bz) + (xb * xb + yb * yb + zb * zb)
         else:
             # m even: the middle square of L^2
             j = m // 2
-            Pm = 2.0 * (px + py + pz) + (A[j, 0] * A[j, 0] + A[j, 1] * A[j, 1]
-                                         + A[j, 2] * A[j, 2])
+            rjx, rjy, rjz = ld(A, j, 0), ld(A, j, 1), ld(A, j, 2)
+            Pm = 2.0 * (px + py + pz) + (rjx * rjx + rjy * rjy + rjz * rjz)
             sa = 2.0 * (ax + ay + az)
             sb = 2.0 * (bx + by + bz)
         # L = sqrt(L^2): 2 L0 L_m = P_m - sum_{i=1}^{m-1} L_i L_{m-i}
-        sl = 0.0
+        sl = zero(X)
         for i in range(1, (m + 1) // 2):
-            sl += A[i, _L] * A[m - i, _L]
+            sl = fma(ld(A, i, _L), ld(A, m - i, _L), sl)
         sl *= 2.0
         if m % 2 == 0:
-            sl += A[m // 2, _L] * A[m // 2, _L]
-        A[m, _L] = (Pm - sl) / (2.0 * L0)
-        A[m, _DL] = m * A[m, _L]
+            lh = ld(A, m // 2, _L)
+            sl = fma(lh, lh, sl)
+        Lm = (Pm - sl) / (2.0 * L0)
+        st(A, m, _L, Lm)
+        st(A, m, _DL, m * Lm)
         if k >= 1:
-            A[k, _QA] = (2.0 * Rn * X[k, 0] + sa) / rn2
-            A[k, _QA + 1] = (2.0 * Rn * X[k, 6] + sb) / rn2
-            A[k, _DQA] = k * A[k, _QA]
-            A[k, _DQA + 1] = k * A[k, _QA + 1]
+            st(A, k, _QA, (2.0 * Rn * ld(X, k, 0) + sa) / rn2)
+            st(A, k, _QA + 1, (2.0 * Rn * ld(X, k, 6) + sb) / rn2)
+            st(A, k, _DQA, k * ld(A, k, _QA))
+            st(A, k, _DQA + 1, k * ld(A, k, _QA + 1))
             # powers u = w^a (w = 1 + q, a = -3/2; L^-3 = L^a, a = -3) from
             # w u' = a w' u: k w_0 u_k = sum_{j<k} (a (k-j) w_{k-j} u_j - j u_j w_{k-j})
-            ua1 = 0.0
-            ua2 = 0.0
-            ub1 = 0.0
-            ub2 = 0.0
-            m1 = 0.0
-            m2 = 0.0
+            ua1 = zero(X)
+            ua2 = zero(X)
+            ub1 = zero(X)
+            ub2 = zero(X)
+            m1 = zero(X)
+            m2 = zero(X)
             for j in range(k):
                 d = k - j
-                ua1 += A[d, _DQA] * A[j, _UA]
-                ua2 += A[j, _DUA] * A[d, _QA]
-                ub1 += A[d, _DQA + 1] * A[j, _UA + 1]
-                ub2 += A[j, _DUA + 1] * A[d, _QA + 1]
-                m1 += A[d, _DL] * A[j, _M]
-                m2 += A[j, _DM] * A[d, _L]
+                ua1 = fma(ld(A, d, _DQA), ld(A, j, _UA), ua1)
+                ua2 = fma(ld(A, j, _DUA), ld(A, d, _QA), ua2)
+                ub1 = fma(ld(A, d, _DQA + 1), ld(A, j, _UA + 1), ub1)
+                ub2 = fma(ld(A, j, _DUA + 1), ld(A, d, _QA + 1), ub2)
+                m1 = fma(ld(A, d, _DL), ld(A, j, _M), m1)
+                m2 = fma(ld(A, j, _DM), ld(A, d, _L), m2)
             ua = (-1.5 * ua1 - ua2) / (k * wa0)
             ub = (-1.5 * ub1 - ub2) / (k * wb0)
             mk = (-3.0 * m1 - m2) / (k * L0)
-            A[k, _UA] = ua
-            A[k, _UA + 1] = ub
-            A[k, _DUA] = k * ua
-            A[k, _DUA + 1] = k * ub
-            A[k, _CA] = -ua
-            A[k, _CA + 1] = -ub
-            A[k, _M] = mk
-            A[k, _DM] = k * mk
+            st(A, k, _UA, ua)
+            st(A, k, _UA + 1, ub)
+            st(A, k, _DUA, k * ua)
+            st(A, k, _DUA + 1, k * ub)
+            st(A, k, _CA, -ua)
+            st(A, k, _CA + 1, -ub)
+            st(A, k, _M, mk)
+            st(A, k, _DM, k * mk)
         # the commanded charge Q = q_ref - L_ref^2 (C1 (L - L_ref) + C2 (L' - L_ref')),
         # Eq. 4.18 and 6.9, divided by the screening at L_ref when compensating
-        if moving:
-            if k == 0:
-                ge = g1 * (L0 - A[0, _LR]) + g2 * (A[1, _L] - A[0, _LRD])
-            else:
-                ge = g1 * (A[k, _L] - A[k, _LR]) + g2 * (m * A[m, _L] - A[k, _LRD])
-        elif k >= 1:
-            ge = g1 * A[k, _L] + g2 * (m * A[m, _L])
-        else:
-            ge = g1 * (L0 - lref) + g2 * A[1, _L]
-        A[k, _G] = ge
-        A[k, _Q] = _commanded(A, k, moving, divide, lr2, qref, fref)
-        qc = A[k, _Q]
         if kind is LEAN_SERIES:
-            pass
-        elif qmax > 0.0:
-            if k == 0:
-                # order 0 is clipped as the right-hand side clips it, on any branch
-                branch, pending = _limit_start(qc, qmax)
-                if abs(qc) > qmax:
-                    qc = qmax if qc > 0.0 else -qmax
+            if k >= 1:
+                ge = g1 * ld(A, k, _L) + g2 * (m * ld(A, m, _L))
             else:
-                branch, pending = _limit_follow(qc, branch, pending)
-                if branch != 0.0:
-                    qc = 0.0
-        A[k, _QC] = qc
-        if kind is LEAN_SERIES:
-            A[k, _QF] = qc
-        elif inv != 0.0:
-            # plasma: the force sees Q f(L / lambda_d), f = E or E (1 + inv L)
-            _screening_order(A, k, _L, _E, _F, inv, yukawa)
-            sg = 0.0
-            for i in range(k + 1):
-                sg += A[i, _QC] * A[k - i, _F]
-            A[k, _QF] = sg
+                ge = g1 * (L0 - lref) + g2 * ld(A, 1, _L)
+            st(A, k, _G, ge)
+            qc = _commanded_constant(A, k, lr2, qref, fref)
+            st(A, k, _Q, qc)
+            st(A, k, _QC, qc)
+            st(A, k, _QF, qc)
         else:
-            A[k, _QF] = qc
+            if moving:
+                if k == 0:
+                    ge = g1 * (L0 - A[0, _LR]) + g2 * (A[1, _L] - A[0, _LRD])
+                else:
+                    ge = g1 * (A[k, _L] - A[k, _LR]) + g2 * (m * A[m, _L] - A[k, _LRD])
+            elif k >= 1:
+                ge = g1 * A[k, _L] + g2 * (m * A[m, _L])
+            else:
+                ge = g1 * (L0 - lref) + g2 * A[1, _L]
+            A[k, _G] = ge
+            A[k, _Q] = _commanded(A, k, moving, divide, lr2, qref, fref)
+            qc = A[k, _Q]
+            if qmax > 0.0:
+                if k == 0:
+                    # order 0 is clipped as the right-hand side clips it, on any branch
+                    branch, pending = _limit_start(qc, qmax)
+                    if abs(qc) > qmax:
+                        qc = qmax if qc > 0.0 else -qmax
+                else:
+                    branch, pending = _limit_follow(qc, branch, pending)
+                    if branch != 0.0:
+                        qc = 0.0
+            A[k, _QC] = qc
+            if inv != 0.0:
+                # plasma: the force sees Q f(L / lambda_d), f = E or E (1 + inv L)
+                _screening_order(A, k, _L, _E, _F, inv, yukawa)
+                sg = 0.0
+                for i in range(k + 1):
+                    sg += A[i, _QC] * A[k - i, _F]
+                A[k, _QF] = sg
+            else:
+                A[k, _QF] = qc
+            if code != 0.0:
+                _thrust_order(X, A, k, code, caz, cel, crate, lref, moving)
+        # s = Q L^-3, the Coulomb term s r and the gravity (1 - s^-3) rho of both craft
+        sq = zero(X)
+        fx = zero(X)
+        fy = zero(X)
+        fz = zero(X)
+        gax = zero(X)
+        gay = zero(X)
+        gaz = zero(X)
+        gbx = zero(X)
+        gby = zero(X)
+        gbz = zero(X)
+        for i in range(k):
+            j = k - i
+            sq = fma(ld(A, i, _QF), ld(A, j, _M), sq)
+            si = ld(A, i, _S)
+            fx = fma(si, ld(A, j, 0), fx)
+            fy = fma(si, ld(A, j, 1), fy)
+            fz = fma(si, ld(A, j, 2), fz)
+            ca = ld(A, i, _CA)
+            gax = fma(ca, ld(X, j, 0), gax)
+            gay = fma(ca, ld(X, j, 1), gay)
+            gaz = fma(ca, ld(X, j, 2), gaz)
+            cb = ld(A, i, _CA + 1)
+            gbx = fma(cb, ld(X, j, 6), gbx)
+            gby = fma(cb, ld(X, j, 7), gby)
+            gbz = fma(cb, ld(X, j, 8), gbz)
+        sk = sq + ld(A, k, _QF) * ld(A, 0, _M)
+        st(A, k, _S, sk)
+        fx = fma(sk, ld(A, 0, 0), fx)
+        fy = fma(sk, ld(A, 0, 1), fy)
+        fz = fma(sk, ld(A, 0, 2), fz)
+        ca = ld(A, k, _CA)
+        cb = ld(A, k, _CA + 1)
+        gax = fma(ca, ld(X, 0, 0), gax)
+        gay = fma(ca, ld(X, 0, 1), gay)
+        gaz = fma(ca, ld(X, 0, 2), gaz)
+        gbx = fma(cb, ld(X, 0, 6), gbx)
+        gby = fma(cb, ld(X, 0, 7), gby)
+        gbz = fma(cb, ld(X, 0, 8), gbz)
         if kind is LEAN_SERIES:
             pass
         elif code != 0.0:
-            _thrust_order(X, A, k, code, caz, cel, crate, lref, moving)
-        # s = Q L^-3, the Coulomb term s r and the gravity (1 - s^-3) rho of both craft
-        sq = 0.0
-        fx = 0.0
-        fy = 0.0
-        fz = 0.0
-        gax = 0.0
-        gay = 0.0
-        gaz = 0.0
-        gbx = 0.0
-        gby = 0.0
-        gbz = 0.0
-        for i in range(k):
-            j = k - i
-            sq += A[i, _QF] * A[j, _M]
-            si = A[i, _S]
-            fx += si * A[j, 0]
-            fy += si * A[j, 1]
-            fz += si * A[j, 2]
-            ca = A[i, _CA]
-            gax += ca * X[j, 0]
-            gay += ca * X[j, 1]
-            gaz += ca * X[j, 2]
-            cb = A[i, _CA + 1]
-            gbx += cb * X[j, 6]
-            gby += cb * X[j, 7]
-            gbz += cb * X[j, 8]
-        sk = sq + A[k, _QF] * A[0, _M]
-        A[k, _S] = sk
-        fx += sk * A[0, 0]
-        fy += sk * A[0, 1]
-        fz += sk * A[0, 2]
-        ca = A[k, _CA]
-        cb = A[k, _CA + 1]
-        gax += ca * X[0, 0]
-        gay += ca * X[0, 1]
-        gaz += ca * X[0, 2]
-        gbx += cb * X[0, 6]
-        gby += cb * X[0, 7]
-        gbz += cb * X[0, 8]
-        if code != 0.0:
             # the thrust joins the Coulomb term, as in rhs_relative
             fx += A[k, _T]
             fy += A[k, _T + 1]
             fz += A[k, _T + 2]
         # rho'' = 2 e_z x rho' (in plane) + rho (in plane) + g + w (s r + a_T) + e; the
         # in-plane -rho of the gravity difference cancels the centrifugal +rho exactly
-        X[m, 3] = (2.0 * X[k, 4] + Rn * ca + gax + w1 * fx + A[k, _EP]) * ik
-        X[m, 4] = (-2.0 * X[k, 3] + gay + w1 * fy + A[k, _EP + 1]) * ik
-        X[m, 5] = (gaz - X[k, 2] + w1 * fz + A[k, _EP + 2]) * ik
-        X[m, 9] = (2.0 * X[k, 10] + Rn * cb + gbx - w2 * fx + A[k, _EP + 3]) * ik
-        X[m, 10] = (-2.0 * X[k, 9] + gby - w2 * fy + A[k, _EP + 4]) * ik
-        X[m, 11] = (gbz - X[k, 8] - w2 * fz + A[k, _EP + 5]) * ik
+        # (e, the perturbations' series, is zero in a lean run's A)
+        st(X, m, 3, (2.0 * ld(X, k, 4) + Rn * ca + gax + w1 * fx + ld(A, k, _EP)) * ik)
+        st(X, m, 4, (-2.0 * ld(X, k, 3) + gay + w1 * fy + ld(A, k, _EP + 1)) * ik)
+        st(X, m, 5, (gaz - ld(X, k, 2) + w1 * fz + ld(A, k, _EP + 2)) * ik)
+        st(X, m, 9, (2.0 * ld(X, k, 10) + Rn * cb + gbx - w2 * fx + ld(A, k, _EP + 3)) * ik)
+        st(X, m, 10, (-2.0 * ld(X, k, 9) + gby - w2 * fy + ld(A, k, _EP + 4)) * ik)
+        st(X, m, 11, (gbz - ld(X, k, 8) - w2 * fz + ld(A, k, _EP + 5)) * ik)
+    if kind is LEAN_SERIES:
+        return 0.0
     return _limit_end(branch, pending, A[0, _Q], qmax)
 
 
@@ -1025,47 +1097,77 @@ def propagate_fixed(model, y0, prm, p, h, steps):
     return y
 
 
-@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
 def _horner(X, p, n, tau, y):
     """``y = sum_k X[k] tau^k`` (Horner), component by component."""
     for i in range(n):
         y[i] = X[p, i]
     for k in range(p - 1, -1, -1):
         for i in range(n):
-            y[i] = y[i] * tau + X[k, i]
+            y[i] = fma(y[i], tau, X[k, i])
 
 
-#: samples evaluated together, at most (the block's buffers)
+#: samples evaluated together, at most (the block's buffers): a multiple of two vectors
 _BLOCK = 64
+_GROUPS = _BLOCK // WIDTH
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FMA)
-def _sample_block(X, p, n, T, B, acc, out, row):
-    """Rows ``row..row+B-1`` of ``out``: the series at the offsets ``T[:B]`` from the
-    step's start, by Horner (the operations of :func:`_horner` for each sample).
+@njit(cache=True, error_model="numpy", fastmath=_IEEE)
+def _sample_block(X, p, n, T, B, acc, out, row_):
+    """Rows ``row_..row_+B-1`` of ``out``: the series at the offsets of the first ``B``
+    entries of ``T`` (:data:`_GROUPS`, :data:`~.simd.WIDTH`) from the step's start, by
+    Horner (the operations of :func:`_horner` for each sample).
 
-    Order by order, component by component, samples innermost: the sample loop, padded
-    to a multiple of 4 (``T`` is set to zero beyond ``B``), compiles to vector instructions,
-    and the 12 components give it independent chains (1.8x a sample loop per
-    component with its own Horner pass, measured).
+    The samples go :data:`~.simd.WIDTH` to a vector, two vectors at a time, and four
+    components share each pass: eight Horner chains in registers, each order one
+    fused multiply-add per chain (2.5x the sample loop over a buffer it replaces,
+    measured; the same bits). ``T`` must be finite up to the next even vector beyond
+    ``B``; ``acc`` (n + 3, :data:`_GROUPS`, WIDTH) receives the blocks, components past
+    ``n - 1`` repeating the last one.
     """
-    W = (B + 3) // 4 * 4
-    for j in range(B, W):
-        T[j] = 0.0
-    for i in range(n):
-        c = X[p, i]
-        o = i * _BLOCK
-        for j in range(W):
-            acc[o + j] = c
-    for k in range(p - 1, -1, -1):
-        for i in range(n):
-            c = X[k, i]
-            o = i * _BLOCK
-            for j in range(W):
-                acc[o + j] = acc[o + j] * T[j] + c
+    groups = (B + WIDTH - 1) // WIDTH
+    for g0 in range(0, groups, 2):
+        g1 = g0 + 1
+        t0 = row(T, g0)
+        t1 = row(T, g1)
+        for i0 in range(0, n, 4):
+            i1 = min(i0 + 1, n - 1)
+            i2 = min(i0 + 2, n - 1)
+            i3 = min(i0 + 3, n - 1)
+            a0 = splat(X[p, i0])
+            a1 = splat(X[p, i1])
+            a2 = splat(X[p, i2])
+            a3 = splat(X[p, i3])
+            b0, b1, b2, b3 = a0, a1, a2, a3
+            for k in range(p - 1, -1, -1):
+                c0, c1, c2, c3 = X[k, i0], X[k, i1], X[k, i2], X[k, i3]
+                a0 = fma(a0, t0, c0)
+                a1 = fma(a1, t0, c1)
+                a2 = fma(a2, t0, c2)
+                a3 = fma(a3, t0, c3)
+                b0 = fma(b0, t1, c0)
+                b1 = fma(b1, t1, c1)
+                b2 = fma(b2, t1, c2)
+                b3 = fma(b3, t1, c3)
+            st(acc, i0, g0, a0)
+            st(acc, i0 + 1, g0, a1)
+            st(acc, i0 + 2, g0, a2)
+            st(acc, i0 + 3, g0, a3)
+            st(acc, i0, g1, b0)
+            st(acc, i0 + 1, g1, b1)
+            st(acc, i0 + 2, g1, b2)
+            st(acc, i0 + 3, g1, b3)
     for j in range(B):
+        g = j // WIDTH
+        lane = j - g * WIDTH
         for i in range(n):
-            out[row + j, i] = acc[i * _BLOCK + j]
+            out[row_ + j, i] = acc[i, g, lane]
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def _sample_buffers(n):
+    """The buffers of :func:`_sample_block`: the offsets ``T`` and the blocks ``acc``."""
+    return np.zeros((_GROUPS, WIDTH)), np.empty((n + 3, _GROUPS, WIDTH))
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
@@ -1164,14 +1266,14 @@ def _cut_crossing(X, p, n, h, code, az0, ym):
     return hi
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FMA)
+@njit(cache=True, error_model="numpy", fastmath=_IEEE)
 def integrate_run(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     """:func:`_integrate_run` for any run the series covers."""
     return _integrate_run(ANY_SERIES, model, y0, prm, t_eval, rtol, atol, contact,
                           max_steps, out)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FMA)
+@njit(cache=True, error_model="numpy", fastmath=_IEEE)
 def integrate_run_lean(model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     """:func:`_integrate_run` for a lean run (:data:`LEAN_SERIES`; the caller checked
     :func:`~.equations.lean`, or that the model is the constant linear one): the
@@ -1181,7 +1283,94 @@ def integrate_run_lean(model, y0, prm, t_eval, rtol, atol, contact, max_steps, o
                           max_steps, out)
 
 
-@njit(cache=True, inline="always", error_model="numpy", fastmath=_FMA)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def _begin(y0, t_eval, out):
+    """Row 0 of a run's samples; ``(True, t_stop)`` when the run ends there (no samples:
+    as the pair, untouched; an empty span: every sample is ``y0``), else
+    ``(False, t_eval[0])``."""
+    n = y0.size
+    n_samples = t_eval.size
+    if n_samples == 0:
+        return True, 0.0
+    t = t_eval[0]
+    for i in range(n):
+        out[0, i] = y0[i]
+    if t_eval[-1] <= t:
+        for k in range(1, n_samples):
+            for i in range(n):
+                out[k, i] = y0[i]
+        return True, t
+    return False, t
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def _radius_step(X, p, n, floor, e1, e2, shrink):
+    """The Jorba-Zou step of the series in ``X`` (module docstring): the radius from
+    the last two coefficients, times ``shrink``; NaN for non-finite coefficients, and
+    infinite when both are zero (the series is the solution)."""
+    n0 = 0.0
+    n1 = 0.0
+    n2 = 0.0
+    for i in range(n):
+        n0 = max(n0, abs(X[0, i]))
+        n1 = max(n1, abs(X[p - 1, i]))
+        n2 = max(n2, abs(X[p, i]))
+    scale = max(n0, floor)
+    return min((scale / n1) ** e1, (scale / n2) ** e2) * shrink
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def _advance(X, p, n, t, h, t_new, t_eval, kn, out, T, acc, y, ym, contact):
+    """Take the step of size ``h`` from ``t`` to ``t_new``: the new state into ``y``,
+    the samples it holds into ``out`` from row ``kn``; with a contact distance
+    (``contact > 0``), the first crossing is bisected on the series and the samples
+    stop there. Returns ``(code, kn, t_lim)``: code 2 for a non-finite state (nothing
+    written), 1 for a contact at ``t_lim``, else 0 (``t_lim = t_new``); ``kn`` the
+    next sample's row."""
+    n_samples = t_eval.size
+    _horner(X, p, n, h, y)
+    for i in range(n):
+        if not np.isfinite(y[i]):
+            return 2, kn, t
+    t_lim = t_new
+    hit = contact > 0.0 and n >= 9 and \
+        distance(y[0], y[1], y[2], y[6], y[7], y[8]) < contact
+    if hit:
+        # bisect the series for the first crossing of the contact distance
+        lo, hi = 0.0, h
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            _horner(X, p, n, mid, ym)
+            if distance(ym[0], ym[1], ym[2], ym[6], ym[7], ym[8]) < contact:
+                hi = mid
+            else:
+                lo = mid
+        t_lim = t + hi
+    # the samples of this step, kn..ke-1; those at the step's end are the new state
+    ke = kn
+    while ke < n_samples and t_eval[ke] <= t_lim:
+        ke += 1
+    end = ke
+    while end > kn and t_eval[end - 1] == t_new:
+        end -= 1
+    while kn < end:
+        B = min(_BLOCK, end - kn)
+        for j in range(B):
+            g = j // WIDTH
+            T[g, j - g * WIDTH] = t_eval[kn + j] - t
+        for j in range(B, min(_BLOCK, (B + 2 * WIDTH - 1) // (2 * WIDTH) * 2 * WIDTH)):
+            g = j // WIDTH
+            T[g, j - g * WIDTH] = 0.0       # the padding of the last pair of vectors
+        _sample_block(X, p, n, T, B, acc, out, kn)
+        kn += B
+    while kn < ke:
+        for i in range(n):
+            out[kn, i] = y[i]
+        kn += 1
+    return (1 if hit else 0), kn, t_lim
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
 def _integrate_run(kind, model, y0, prm, t_eval, rtol, atol, contact, max_steps, out):
     """Integrate one run of ``model`` by Taylor series, sampling at ``t_eval``.
 
@@ -1193,35 +1382,27 @@ def _integrate_run(kind, model, y0, prm, t_eval, rtol, atol, contact, max_steps,
     a ramp reference's corners (:func:`_ramp_corner`), a crossing of the charge limit
     (:func:`_limit_crossing`) and a crossing of the thrust laws' branch cut (bisected
     on the series' azimuth); the step ends at the first, and the next one starts there
-    on the other branch.
+    on the other branch. A step's rule (:func:`_radius_step`) and its samples
+    (:func:`_advance`) are those of :func:`integrate_lanes`, which steps lean runs
+    side by side.
 
     Returns
     -------
     (status, t_stop, steps)
     """
     n = y0.size
-    n_samples = t_eval.size
-    if n_samples == 0:                       # nothing to sample: as the pair, untouched
-        return 0, 0.0, 0
-    t = t_eval[0]
-    t_end = t_eval[-1]
-    for i in range(n):
-        out[0, i] = y0[i]
-    if t_end <= t:
-        for k in range(1, n_samples):
-            for i in range(n):
-                out[k, i] = y0[i]
+    done, t = _begin(y0, t_eval, out)
+    if done:
         return 0, t, 0
+    t_end = t_eval[-1]
     p = order(rtol)
     X = np.zeros((p + 1, n))
     A = np.zeros((p + 1, naux(model, prm)))
     y = np.empty(n)
     ym = np.empty(n)
-    T = np.zeros(_BLOCK)
-    acc = np.empty(n * _BLOCK)
+    T, acc = _sample_buffers(n)
     for i in range(n):
         X[0, i] = y0[i]
-    collisions = contact > 0.0 and n >= 9
     # (the linear model's parameters are its matrix, not the engine's vector)
     limited = model != LINEAR and prm[Q_MAX] > 0.0
     code = prm[CONFIG] if model == RELATIVE else 0.0
@@ -1235,16 +1416,7 @@ def _integrate_run(kind, model, y0, prm, t_eval, rtol, atol, contact, max_steps,
         if steps >= max_steps:
             return 4, t, steps
         branch = _jet_kind(kind, model, X, A, p, prm, t)
-        n0 = 0.0
-        n1 = 0.0
-        n2 = 0.0
-        for i in range(n):
-            n0 = max(n0, abs(X[0, i]))
-            n1 = max(n1, abs(X[p - 1, i]))
-            n2 = max(n2, abs(X[p, i]))
-        scale = max(n0, floor)
-        # (a zero coefficient gives an infinite radius: the series is the solution)
-        h = min((scale / n1) ** e1, (scale / n2) ** e2) * shrink
+        h = _radius_step(X, p, n, floor, e1, e2, shrink)
         if kind is LEAN_SERIES:
             pass
         elif limited:
@@ -1272,47 +1444,132 @@ def _integrate_run(kind, model, y0, prm, t_eval, rtol, atol, contact, max_steps,
                 hz = _cut_crossing(X, p, n, h, code, A[0, _AZ], ym)
                 if hz < h:
                     t_new, h = t + hz, hz
-        _horner(X, p, n, h, y)
-        finite = True
-        for i in range(n):
-            if not np.isfinite(y[i]):
-                finite = False
-        if not finite:
+        hit, kn, t_lim = _advance(X, p, n, t, h, t_new, t_eval, kn, out, T, acc, y, ym,
+                                  contact)
+        if hit == 2:
             return 2, t, steps
         steps += 1
-        t_lim = t_new
-        hit = collisions and distance(y[0], y[1], y[2], y[6], y[7], y[8]) < contact
-        if hit:
-            # bisect the series for the first crossing of the contact distance
-            lo, hi = 0.0, h
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                _horner(X, p, n, mid, ym)
-                if distance(ym[0], ym[1], ym[2], ym[6], ym[7], ym[8]) < contact:
-                    hi = mid
-                else:
-                    lo = mid
-            t_lim = t + hi
-        # the samples of this step, kn..ke-1; those at the step's end are the new state
-        ke = kn
-        while ke < n_samples and t_eval[ke] <= t_lim:
-            ke += 1
-        end = ke
-        while end > kn and t_eval[end - 1] == t_new:
-            end -= 1
-        while kn < end:
-            B = min(_BLOCK, end - kn)
-            for j in range(B):
-                T[j] = t_eval[kn + j] - t
-            _sample_block(X, p, n, T, B, acc, out, kn)
-            kn += B
-        while kn < ke:
-            for i in range(n):
-                out[kn, i] = y[i]
-            kn += 1
-        if hit:
+        if hit == 1:
             return 1, t_lim, steps
         for i in range(n):
             X[0, i] = y[i]
         t = t_new
     return 0, t, steps
+
+
+@njit(cache=True, error_model="numpy", fastmath=_IEEE)
+def integrate_lanes(Y0, P, rows, t_eval, rtol, atol, contact, max_steps, out, status,
+                    t_stop, n_steps):
+    """The lean relative runs ``rows`` of ``Y0``, ``P`` (the caller checked
+    :func:`~.equations.lean`), :data:`~.simd.WIDTH` side by side: one
+    :func:`jet_lanes` gives every lane its series, then each lane takes its own step
+    (:func:`_radius_step`, :func:`_advance`), and a lane whose run ends takes the next.
+
+    Arguments and results as :func:`~.engine.integrate_batch` for those rows (``out``
+    (runs, len(t_eval), 12); ``status``, ``t_stop``, ``n_steps`` (runs,)). Each lane
+    carries out the operations :func:`integrate_run_lean` carries out for its run, on
+    its own data, so every run gets the bits it gets alone (``tests/test_lanes.py``).
+    """
+    W = WIDTH
+    n = 12
+    p = order(rtol)
+    X = np.zeros((p + 1, n, W))
+    A = np.zeros((p + 1, NAUX, W))
+    PL = np.zeros((NLANE_PARAMS, W))
+    y = np.empty(n)
+    ym = np.empty(n)
+    T, acc = _sample_buffers(n)
+    run = np.full(W, -1, np.int64)
+    t = np.zeros(W)
+    kn = np.ones(W, np.int64)
+    steps = np.zeros(W, np.int64)
+    shrink = math.exp(-2.0 - _SAFETY_EXP / (p - 1))
+    floor = atol / rtol
+    e1 = 1.0 / (p - 1)
+    e2 = 1.0 / p
+    t_end = t_eval[-1] if t_eval.size > 0 else 0.0
+    nxt = 0
+    live = 0
+    for l in range(W):
+        # an idle lane repeats the first run, so that its series stays finite
+        if rows.size > 0:
+            for i in range(n):
+                X[0, i, l] = Y0[rows[0], i]
+            vals = lean_values(P[rows[0]], t_eval[0] if t_eval.size > 0 else 0.0)
+            for j in range(NLANE_PARAMS):
+                PL[j, l] = vals[j]
+    for l in range(W):
+        nxt = _next_run(l, nxt, rows, Y0, P, t_eval, out, status, t_stop, n_steps, X,
+                        PL, run, t, kn, steps)
+        if run[l] >= 0:
+            live += 1
+    while live > 0:
+        jet_lanes(X, A, p, PL)
+        for l in range(W):
+            r = run[l]
+            if r < 0:
+                continue
+            Xl = X[:, :, l]
+            code = -1
+            ts = t[l]
+            if steps[l] >= max_steps:
+                code = 4
+            else:
+                h = _radius_step(Xl, p, n, floor, e1, e2, shrink)
+                if not (h > 0.0):
+                    code = 2
+                elif h < 10.0 * np.abs(np.nextafter(t[l], np.inf) - t[l]):
+                    code = 3
+                else:
+                    last = h >= t_end - t[l]
+                    if last:
+                        h = t_end - t[l]
+                    t_new = t_end if last else t[l] + h
+                    hit, kn[l], t_lim = _advance(Xl, p, n, t[l], h, t_new, t_eval, kn[l],
+                                                 out[r], T, acc, y, ym, contact[r])
+                    if hit == 2:
+                        code = 2
+                    else:
+                        steps[l] += 1
+                        if hit == 1:
+                            code, ts = 1, t_lim
+                        else:
+                            for i in range(n):
+                                X[0, i, l] = y[i]
+                            t[l] = t_new
+                            if not t_new < t_end:
+                                code, ts = 0, t_new
+            if code >= 0:
+                status[r], t_stop[r], n_steps[r] = code, ts, steps[l]
+                run[l] = -1
+                live -= 1
+                nxt = _next_run(l, nxt, rows, Y0, P, t_eval, out, status, t_stop, n_steps,
+                                X, PL, run, t, kn, steps)
+                if run[l] >= 0:
+                    live += 1
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def _next_run(l, nxt, rows, Y0, P, t_eval, out, status, t_stop, n_steps, X, PL, run, t,
+              kn, steps):
+    """Give lane ``l`` the next run of ``rows`` from position ``nxt`` that does not end
+    at its start (those are finished here, as :func:`_integrate_run` finishes them);
+    returns the new position. ``run[l]`` stays -1 when none is left."""
+    while nxt < rows.size:
+        r = rows[nxt]
+        nxt += 1
+        done, t0 = _begin(Y0[r], t_eval, out[r])
+        if done:
+            status[r], t_stop[r], n_steps[r] = 0, t0, 0
+            continue
+        for i in range(Y0.shape[1]):
+            X[0, i, l] = Y0[r, i]
+        vals = lean_values(P[r], t0)
+        for j in range(NLANE_PARAMS):
+            PL[j, l] = vals[j]
+        run[l] = r
+        t[l] = t0
+        kn[l] = 1
+        steps[l] = 0
+        return nxt
+    return nxt
