@@ -482,10 +482,10 @@ def test_edge_cases_match_the_pair(w1):
 
 def test_lean_kernel_gives_the_bits_of_the_general_one(w1):
     # the lean kernel leaves out the series and events a lean run does not use; what it
-    # keeps is the same arithmetic, so a lean run gets the same result from both, up to
-    # the fused multiply-adds the compiler places by the code's shape (measured on W1:
-    # 3.6e-15 in units of L0, the same steps); the rule gives a lean run the lean
-    # kernel, alone and in an ensemble (test_lanes, test_ensemble: bit for bit)
+    # keeps is the same arithmetic, with no contraction left to the compiler (the
+    # series fuses its multiply-adds explicitly), so a lean run gets the same bits from
+    # both; the rule gives a lean run the lean kernel alone, and the lanes in an
+    # ensemble (test_lanes, test_ensemble: bit for bit)
     A = np.array([[0.0, 1.0, 0.0], [-2.0, -0.3, 0.1], [0.0, 0.2, -0.5]])
     x0 = np.array([1.0, -0.5, 0.25])
     for model, y0, prm, tau in ((MODELS["relative"], w1.y0, w1.p, w1.tau),
@@ -497,7 +497,7 @@ def test_lean_kernel_gives_the_bits_of_the_general_one(w1):
             runs.append((kernel(model, y0, prm, tau, w1.rtol, w1.atol, 0.0, 10**6, out), out))
         (first, a), (second, b) = runs
         assert first == second and first[0] == 0 and np.isfinite(a).all()
-        assert np.abs(a - b).max() <= 5e-14 * np.abs(a).max()
+        assert np.array_equal(a, b)
     assert engine._lean_run(MODELS["relative"], w1.p)
     limited = w1.p.copy()
     limited[Q_MAX] = 1.0

@@ -284,8 +284,9 @@ def integrate_batch(model, Y0, P, t_eval, rtol, atol, contact, max_steps, out, s
 
     When the Taylor series covers the runs (:func:`uses_series`: the rule reads the
     model and the tolerance, so it covers all runs of a batch or none) they go to
-    :func:`integrate_series`, one by one; otherwise the Runge-Kutta stepper steps them
-    side by side. A run gets the same bits, whatever else is in the batch.
+    :func:`integrate_series` (charge-only runs side by side in the series' vector lanes,
+    the others one by one); otherwise the Runge-Kutta stepper steps them side by side.
+    A run gets the same bits, whatever else is in the batch.
     """
     if t_eval.size == 0:
         return                  # nothing to sample: every output left untouched

@@ -23,8 +23,11 @@ Why it is the engine of these runs: on W1 of ``benchmarks/README.md`` it
 takes 86 steps of order 15 at the default tolerance, where Verner's 9(8) pair takes
 164 steps of 20 evaluations, and its 2,001 samples cost one polynomial each. The
 recurrences are written with several independent sums in each loop, so that a single
-run keeps the processor's pipelines full; each run is computed alone, so an ensemble
-gives every run the bits it gets alone.
+run keeps the processor's pipelines full. In an ensemble, charge-only runs go
+:data:`~.simd.WIDTH` side by side, one per lane of a vector (:func:`jet_lanes`,
+:func:`integrate_lanes`): the same source compiled on :mod:`.simd`'s vectors, so every
+run gets the bits it gets alone (a series costs a run about a third of its cost alone:
+``bench_propagation.py`` prints both).
 
 Covered: every run of the relative equations (charge control in vacuum or in a plasma,
 either screening law, with or without the controller's compensation; about a constant,
@@ -75,10 +78,10 @@ from .simd import WIDTH, fma, ld, row, splat, st, zero
 #: no thrusters or perturbations, in vacuum; or the constant linear model), whose
 #: kernels leave the other laws' series and events out (a compile-time constant: numba
 #: prunes their branches, so a first radial run compiles less), or any run. A lean run
-#: gets the same arithmetic from both, but not always the same bits: the compiler fuses
-#: multiply-adds by the shape of the code around them (on W1, 1821 of 2001 samples
-#: differ, by at most 3.6e-15 in units of L0). The rule gives a run one kernel, alone
-#: and in any ensemble (:func:`~.engine.integrate_series`).
+#: gets the same arithmetic and the same bits from both (no contraction is left to the
+#: compiler: :data:`_IEEE`). The rule gives a lean relative run the lean kernel alone and
+#: the lanes (:func:`integrate_lanes`) in an ensemble, with the same bits
+#: (:func:`~.engine.integrate_series`).
 LEAN_SERIES, ANY_SERIES = None, 1
 #: model codes the series covers (:data:`~.equations.MODELS`)
 RELATIVE, LINEAR, LTV = 0, 2, 3
