@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from coulomb_tether.dynamics.simd import WIDTH, fma, ld, row, splat, st, zero
+from coulomb_tether.dynamics.simd import WIDTH, fma, ld, row, st, zero
 
 _IEEE = set()
 
@@ -30,7 +30,9 @@ def _operands(seed, n=64):
 
 
 @njit(fastmath=_IEEE, error_model="numpy")
-def _binary_lanes(A, B, out):
+def _ops(A, B, out):
+    """Every operation on rows of A and B: on 3-D arrays (rows, 1, WIDTH) vectors, on
+    2-D ones (rows, 1) doubles, from this one source."""
     for k in range(A.shape[0]):
         a, b = ld(A, k, 0), ld(B, k, 0)
         st(out, k, 0, a + b)
@@ -41,28 +43,6 @@ def _binary_lanes(A, B, out):
         st(out, k, 5, math.sqrt(a))
         st(out, k, 6, fma(a, b, ld(A, (k + 1) % A.shape[0], 0)))
         st(out, k, 7, 2.5 * a - b / 3.0 + 7)        # doubles and integers broadcast
-        s = zero(A)
-        s += a
-        s *= b
-        s -= 1.0
-        s /= 3.0
-        st(out, k, 8, s)
-        st(out, k, 9, splat(k) + zero(A))
-
-
-@njit(fastmath=_IEEE, error_model="numpy")
-def _binary_scalar(A, B, out):
-    # the same source on 2-D arrays: doubles
-    for k in range(A.shape[0]):
-        a, b = ld(A, k, 0), ld(B, k, 0)
-        st(out, k, 0, a + b)
-        st(out, k, 1, a - b)
-        st(out, k, 2, a * b)
-        st(out, k, 3, a / b)
-        st(out, k, 4, -a)
-        st(out, k, 5, math.sqrt(a))
-        st(out, k, 6, fma(a, b, ld(A, (k + 1) % A.shape[0], 0)))
-        st(out, k, 7, 2.5 * a - b / 3.0 + 7)
         s = zero(A)
         s += a
         s *= b
@@ -85,7 +65,7 @@ def test_every_operation_gives_each_lane_the_bits_of_the_double_operation():
     A, B = _operands(1), _operands(2)
     n = A.shape[0]
     lanes = np.zeros((n, 10, WIDTH))
-    _binary_lanes(A.reshape(n, 1, WIDTH).copy(), B.reshape(n, 1, WIDTH).copy(), lanes)
+    _ops(A.reshape(n, 1, WIDTH).copy(), B.reshape(n, 1, WIDTH).copy(), lanes)
     with np.errstate(all="ignore"):
         expected = [A + B, A - B, A * B, A / B, -A, np.sqrt(A), None,
                     2.5 * A - B / 3.0 + 7.0, ((0.0 + A) * B - 1.0) / 3.0,
@@ -107,10 +87,10 @@ def test_one_source_compiles_to_doubles_and_vectors_with_the_same_bits():
     A, B = _operands(3), _operands(4)
     n = A.shape[0]
     lanes = np.zeros((n, 10, WIDTH))
-    _binary_lanes(A.reshape(n, 1, WIDTH).copy(), B.reshape(n, 1, WIDTH).copy(), lanes)
+    _ops(A.reshape(n, 1, WIDTH).copy(), B.reshape(n, 1, WIDTH).copy(), lanes)
     for lane in range(WIDTH):
         scalar = np.zeros((n, 10))
-        _binary_scalar(A[:, lane:lane + 1].copy(), B[:, lane:lane + 1].copy(), scalar)
+        _ops(A[:, lane:lane + 1].copy(), B[:, lane:lane + 1].copy(), scalar)
         assert np.array_equal(scalar, lanes[:, :, lane], equal_nan=True), lane
 
 
