@@ -65,7 +65,8 @@ def _assert_runs_equal_singles(model, Y0, P, tau, rtol, atol, contact, **kw):
     out, status, t_stop, steps = _batch(model, Y0, P, tau, rtol, atol, contact, **kw)
     for k in range(Y0.shape[0]):
         o, s, ts, ns = _single(model, Y0[k], P[k], tau, rtol, atol, contact[k], **kw)
-        assert (status[k], t_stop[k], steps[k]) == (s, ts, ns), k
+        assert (status[k], steps[k]) == (s, ns), k
+        assert np.array_equal(t_stop[k], ts, equal_nan=True), k
         assert np.array_equal(out[k], o, equal_nan=True), k
     return out, status, t_stop, steps
 
@@ -276,6 +277,14 @@ def test_blow_ups_and_degenerate_intervals(method):
                                         problem.atol, np.zeros(2), method=method)
     assert (status == 0).all() and (steps == 0).all()
     assert np.array_equal(out, np.repeat(Y0[[0, 2]][:, None, :], 3, axis=1))
+    # on the series, a sample time that is not a number ends a run where the single
+    # run ends it (before any step)
+    for tau in ((np.array([0.0, 1.0, np.nan]), np.array([np.nan, 1.0, 2.0]))
+                if method == "rule" else ()):
+        for max_steps in (0, 3):
+            _assert_runs_equal_singles(0, Y0[[0, 2]], P[:2], tau, problem.rtol,
+                                       problem.atol, np.zeros(2), max_steps=max_steps,
+                                       method=method)
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -107,11 +107,21 @@ def test_a_row_of_lane_parameters_loads_as_one_vector():
     assert np.array_equal(out[:, 0, :], 2.0 * P)
 
 
+@njit(error_model="numpy")
+def _first(A):
+    return ld(A, 0, 0)
+
+
 def test_the_accessors_refuse_arrays_they_cannot_load():
-    """A non-contiguous 3-D array has no vector of lanes in one place: typing fails
-    rather than reading the wrong entries."""
+    """A non-contiguous lanes array (3-D, or a 2-D array of parameter rows) has no
+    vector of lanes in one place: typing fails rather than reading the wrong entries."""
     from numba.core.errors import TypingError
 
     A = np.zeros((4, 2, 2 * WIDTH))[:, :, ::2]
     with pytest.raises(TypingError):
+        _first(A)
+    with pytest.raises(TypingError):
         _rows(A[:, 0, :], np.zeros((4, 1, WIDTH)))
+    # a 2-D array of doubles, strided, is read through its strides
+    B = np.arange(24.0).reshape(4, 6)[:, ::2]
+    assert _first(B[1:]) == B[1, 0]

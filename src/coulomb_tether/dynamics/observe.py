@@ -503,7 +503,8 @@ def integrate_observe_many(model, Y0, P, t_eval, rtol, atol, contact, max_steps,
     for 12 s on an empty cache; these threads need no compilation of their own).
 
     Each block of ``block`` runs is one :func:`coulomb_tether.dynamics.engine.integrate_batch`
-    (the series: run by run; the pair: runs side by side in vector lanes); every run's
+    (the series: charge-only runs side by side in its vector lanes, the others one by
+    one; the pair: runs side by side in its lanes); every run's
     result is the one it gets alone, so the result does not depend on the number of
     threads or the block size.
     """

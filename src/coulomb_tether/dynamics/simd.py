@@ -194,7 +194,9 @@ def _pointer(context, builder, sig, args):
 @intrinsic
 def ld(typingctx, A, i, c):
     """``A[i, c]``: a double of a 2-D array, the :class:`Vec` of lanes of a
-    C-contiguous 3-D one ``(rows, cols, WIDTH)``."""
+    C-contiguous 3-D one ``(rows, cols, WIDTH)``. The last dimension of a lanes array
+    must be :data:`WIDTH` (not checked here: the kernels that take lanes arrays check
+    it once), and indices are not checked or wrapped."""
     if not (isinstance(i, types.Integer) and isinstance(c, types.Integer)):
         return None
     if _runs(A) or _lanes(A, 3):

@@ -592,6 +592,8 @@ def jet_lanes(X, A, p, PL):
     (p + 1, :data:`NAUX`, WIDTH), the parameters of lane l in ``PL[:, l]``
     (:data:`NLANE_PARAMS` rows, :func:`lean_values`). The same source as the single
     run's, compiled on vectors: every lane gets the bits of its run's scalar series."""
+    if X.shape[2] != WIDTH or A.shape[2] != WIDTH or PL.shape[1] != WIDTH:
+        raise ValueError("jet_lanes: the lanes dimension must be simd.WIDTH")
     _orders(LEAN_SERIES, X, A, p, PL, row(PL, 0), row(PL, 1), row(PL, 2), row(PL, 3),
             row(PL, 4), row(PL, 5), row(PL, 6), 1.0, False)
 
@@ -1124,10 +1126,13 @@ def _sample_block(X, p, n, T, B, acc, out, row_):
     The samples go :data:`~.simd.WIDTH` to a vector, two vectors at a time, and four
     components share each pass: eight Horner chains in registers, each order one
     fused multiply-add per chain (2.5x the sample loop over a buffer it replaces,
-    measured; the same bits). ``T`` must be finite up to the next even vector beyond
-    ``B``; ``acc`` (n + 3, :data:`_GROUPS`, WIDTH) receives the blocks, components past
-    ``n - 1`` repeating the last one.
+    measured; the same bits). The lanes beyond ``B`` (up to the next pair of vectors)
+    compute on whatever ``T`` holds there and are not copied out; ``acc`` (n + 3,
+    :data:`_GROUPS`, WIDTH) receives the blocks, components past ``n - 1`` repeating
+    the last one.
     """
+    if T.shape[1] != WIDTH or acc.shape[2] != WIDTH or acc.shape[0] < n + 3:
+        raise ValueError("_sample_block: buffers of the wrong shape (_sample_buffers)")
     groups = (B + WIDTH - 1) // WIDTH
     for g0 in range(0, groups, 2):
         g1 = g0 + 1
@@ -1361,9 +1366,6 @@ def _advance(X, p, n, t, h, t_new, t_eval, kn, out, T, acc, y, ym, contact):
         for j in range(B):
             g = j // WIDTH
             T[g, j - g * WIDTH] = t_eval[kn + j] - t
-        for j in range(B, min(_BLOCK, (B + 2 * WIDTH - 1) // (2 * WIDTH) * 2 * WIDTH)):
-            g = j // WIDTH
-            T[g, j - g * WIDTH] = 0.0       # the padding of the last pair of vectors
         _sample_block(X, p, n, T, B, acc, out, kn)
         kn += B
     while kn < ke:
@@ -1494,7 +1496,8 @@ def integrate_lanes(Y0, P, rows, t_eval, rtol, atol, contact, max_steps, out, st
     nxt = 0
     live = 0
     for l in range(W):
-        # an idle lane repeats the first run, so that its series stays finite
+        # an idle lane starts as a copy of the first run and computes on whatever it
+        # holds; no lane reads another's
         if rows.size > 0:
             for i in range(n):
                 X[0, i, l] = Y0[rows[0], i]
@@ -1515,7 +1518,9 @@ def integrate_lanes(Y0, P, rows, t_eval, rtol, atol, contact, max_steps, out, st
             Xl = X[:, :, l]
             code = -1
             ts = t[l]
-            if steps[l] >= max_steps:
+            if not t[l] < t_end:                # as _integrate_run's loop test (NaN)
+                code = 0
+            elif steps[l] >= max_steps:
                 code = 4
             else:
                 h = _radius_step(Xl, p, n, floor, e1, e2, shrink)
