@@ -277,6 +277,12 @@ def test_blow_ups_and_degenerate_intervals(method):
                                         problem.atol, np.zeros(2), method=method)
     assert (status == 0).all() and (steps == 0).all()
     assert np.array_equal(out, np.repeat(Y0[[0, 2]][:, None, :], 3, axis=1))
+    # a step lost in the rounding of t (the steps of these runs are about 0.2 tau, the
+    # spacing of doubles at 1e17 is 16): status 3 at the start, in the lanes as alone
+    late = 1e17 + np.array([0.0, 1e3, 2e3])
+    _, status, t_stop, steps = _assert_runs_equal_singles(
+        0, Y0[[0, 2]], P[:2], late, problem.rtol, problem.atol, np.zeros(2), method=method)
+    assert (status == 3).all() and (t_stop == late[0]).all() and (steps == 0).all()
     # on the series, a sample time that is not a number ends a run where the single
     # run ends it (before any step)
     for tau in ((np.array([0.0, 1.0, np.nan]), np.array([np.nan, 1.0, 2.0]))

@@ -1312,6 +1312,29 @@ def _begin(y0, t_eval, out):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def _step_rule(p, rtol, atol):
+    """The constants of :func:`_radius_step` for order ``p``: ``(floor, e1, e2,
+    shrink)``, the scale's floor atol/rtol, the exponents 1/(p-1) and 1/p and the
+    Jorba-Zou safety exp(-2 - 0.7/(p-1))."""
+    return (atol / rtol, 1.0 / (p - 1), 1.0 / p,
+            math.exp(-2.0 - _SAFETY_EXP / (p - 1)))
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
+def _clip_step(h, t, t_end):
+    """``(code, h, t_new)`` for a step of size ``h`` from ``t``: code 2 for a NaN step
+    (non-finite coefficients), 3 for a step lost in the rounding of ``t``, else -1
+    with the step cut at ``t_end``."""
+    if not (h > 0.0):
+        return 2, h, t
+    if h < 10.0 * np.abs(np.nextafter(t, np.inf) - t):
+        return 3, h, t
+    if h >= t_end - t:
+        return -1, t_end - t, t_end
+    return -1, h, t + h
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=_IEEE)
 def _radius_step(X, p, n, floor, e1, e2, shrink):
     """The Jorba-Zou step of the series in ``X`` (module docstring): the radius from
     the last two coefficients, times ``shrink``; NaN for non-finite coefficients, and
@@ -1411,10 +1434,7 @@ def _integrate_run(kind, model, y0, prm, t_eval, rtol, atol, contact, max_steps,
     # (the linear model's parameters are its matrix, not the engine's vector)
     limited = model != LINEAR and prm[Q_MAX] > 0.0
     code = prm[CONFIG] if model == RELATIVE else 0.0
-    shrink = math.exp(-2.0 - _SAFETY_EXP / (p - 1))
-    floor = atol / rtol
-    e1 = 1.0 / (p - 1)
-    e2 = 1.0 / p
+    floor, e1, e2, shrink = _step_rule(p, rtol, atol)
     kn = 1
     steps = 0
     while t < t_end:
@@ -1426,14 +1446,9 @@ def _integrate_run(kind, model, y0, prm, t_eval, rtol, atol, contact, max_steps,
             pass
         elif limited:
             h = min(h, _charge_radius(A, p, prm[Q_MAX]) * shrink)
-        if not (h > 0.0):                    # NaN: non-finite coefficients
-            return 2, t, steps
-        if h < 10.0 * np.abs(np.nextafter(t, np.inf) - t):
-            return 3, t, steps
-        last = h >= t_end - t
-        if last:
-            h = t_end - t
-        t_new = t_end if last else t + h
+        stop, h, t_new = _clip_step(h, t, t_end)
+        if stop >= 0:
+            return stop, t, steps
         if kind is LEAN_SERIES:
             pass
         elif model != LINEAR:
@@ -1488,22 +1503,22 @@ def integrate_lanes(Y0, P, rows, t_eval, rtol, atol, contact, max_steps, out, st
     t = np.zeros(W)
     kn = np.ones(W, np.int64)
     steps = np.zeros(W, np.int64)
-    shrink = math.exp(-2.0 - _SAFETY_EXP / (p - 1))
-    floor = atol / rtol
-    e1 = 1.0 / (p - 1)
-    e2 = 1.0 / p
-    t_end = t_eval[-1] if t_eval.size > 0 else 0.0
+    floor, e1, e2, shrink = _step_rule(p, rtol, atol)
+    if rows.size == 0 or t_eval.size == 0:
+        for r in rows:                      # as integrate_run_lean: nothing to step
+            status[r], t_stop[r], n_steps[r] = 0, 0.0, 0
+        return
+    t_end = t_eval[-1]
+    # an idle lane starts as a copy of the first run and computes on whatever it holds;
+    # no lane reads another's
+    vals = lean_values(P[rows[0]], t_eval[0])
+    for l in range(W):
+        for i in range(n):
+            X[0, i, l] = Y0[rows[0], i]
+        for j in range(NLANE_PARAMS):
+            PL[j, l] = vals[j]
     nxt = 0
     live = 0
-    for l in range(W):
-        # an idle lane starts as a copy of the first run and computes on whatever it
-        # holds; no lane reads another's
-        if rows.size > 0:
-            for i in range(n):
-                X[0, i, l] = Y0[rows[0], i]
-            vals = lean_values(P[rows[0]], t_eval[0] if t_eval.size > 0 else 0.0)
-            for j in range(NLANE_PARAMS):
-                PL[j, l] = vals[j]
     for l in range(W):
         nxt = _next_run(l, nxt, rows, Y0, P, t_eval, out, status, t_stop, n_steps, X,
                         PL, run, t, kn, steps)
@@ -1524,29 +1539,20 @@ def integrate_lanes(Y0, P, rows, t_eval, rtol, atol, contact, max_steps, out, st
                 code = 4
             else:
                 h = _radius_step(Xl, p, n, floor, e1, e2, shrink)
-                if not (h > 0.0):
+                code, h, t_new = _clip_step(h, t[l], t_end)
+            if code < 0:
+                hit, kn[l], t_lim = _advance(Xl, p, n, t[l], h, t_new, t_eval, kn[l],
+                                             out[r], T, acc, y, ym, contact[r])
+                if hit == 2:
                     code = 2
-                elif h < 10.0 * np.abs(np.nextafter(t[l], np.inf) - t[l]):
-                    code = 3
                 else:
-                    last = h >= t_end - t[l]
-                    if last:
-                        h = t_end - t[l]
-                    t_new = t_end if last else t[l] + h
-                    hit, kn[l], t_lim = _advance(Xl, p, n, t[l], h, t_new, t_eval, kn[l],
-                                                 out[r], T, acc, y, ym, contact[r])
-                    if hit == 2:
-                        code = 2
+                    steps[l] += 1
+                    if hit == 1:
+                        code, ts = 1, t_lim
                     else:
-                        steps[l] += 1
-                        if hit == 1:
-                            code, ts = 1, t_lim
-                        else:
-                            for i in range(n):
-                                X[0, i, l] = y[i]
-                            t[l] = t_new
-                            if not t_new < t_end:
-                                code, ts = 0, t_new
+                        for i in range(n):
+                            X[0, i, l] = y[i]
+                        t[l] = t_new
             if code >= 0:
                 status[r], t_stop[r], n_steps[r] = code, ts, steps[l]
                 run[l] = -1
