@@ -59,6 +59,26 @@ def _fixed_step_errors(model, y0, prm, p, T, runs, ref):
             for steps in runs]
 
 
+def _pair_state(model, y0, prm, T, rtol):
+    """The state at T by Verner's pair at ``rtol`` (atol 1e-2 rtol)."""
+    out = np.empty((2, y0.size))
+    status = engine._integrate_any(model, y0, prm, np.array([0.0, T]), rtol, 1e-2 * rtol,
+                                   0.0, 10**7, out)
+    assert status[0] == 0
+    return out[-1]
+
+
+def _assert_order_against_the_pair(model, y0, prm, p, T, runs):
+    """The series of order ``p`` at the fixed steps ``runs`` converges at order p to
+    the pair at rtol 1e-14, whose distance from the pair at 1e-13 stands for its own
+    error and must lie far below the errors measured."""
+    ref = _pair_state(model, y0, prm, T, 1e-14)
+    ref_error = np.abs(ref - _pair_state(model, y0, prm, T, 1e-13)).max()
+    errors = _fixed_step_errors(model, y0, prm, p, T, runs, ref)
+    assert min(errors) > 100 * ref_error, (errors, ref_error)
+    assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
+
+
 @pytest.mark.parametrize("p", [4, 6, 8])
 def test_order_of_convergence_on_the_linear_model_against_expm(w1, p):
     """Global error of order p at fixed steps: halving h divides it by 2^p."""
@@ -219,15 +239,7 @@ def test_order_of_convergence_with_the_thrust_laws(name, p, runs):
     """Fixed steps against Verner's pair at rtol 1e-14 (the extended-precision reference
     has no thrusters; the pair at 1e-13 and 1e-14 differ by 1.7e-16 here)."""
     problem = build(load_scenario(name))
-    T = 3.0
-    ref = np.empty((2, 12))
-    status = engine._integrate_any(MODELS["relative"], problem.y0, problem.p,
-                                   np.array([0.0, T]), 1e-14, 1e-16, 0.0, 10**7, ref)[0]
-    assert status == 0
-    errors = _fixed_step_errors(MODELS["relative"], problem.y0, problem.p, p, T, runs,
-                                ref[-1])
-    assert min(errors) > 1e-14                  # above the reference's error
-    assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
+    _assert_order_against_the_pair(MODELS["relative"], problem.y0, problem.p, p, 3.0, runs)
 
 
 def _run(problem, y0, rtol, atol, kernel=engine.integrate):
@@ -577,14 +589,6 @@ def test_first_coefficient_is_the_right_hand_side_beyond_charge_only(case):
         assert branches == BRANCHES[case]
 
 
-def _pair_state(problem, T, rtol):
-    out = np.empty((2, 12))
-    status = engine._integrate_any(MODELS["relative"], problem.y0, problem.p,
-                                   np.array([0.0, T]), rtol, 1e-2 * rtol, 0.0, 10**7, out)
-    assert status[0] == 0
-    return out[-1]
-
-
 @pytest.mark.parametrize("case, p, runs", [
     ("perturbed", 4, (12, 24, 48)), ("perturbed", 5, (12, 24, 48)),
     ("smooth", 4, (96, 192, 384)), ("smooth", 5, (96, 192, 384))])
@@ -600,12 +604,7 @@ def test_order_of_convergence_beyond_charge_only(case, p, runs):
             {"reference.sigma": [1500.0, 2500.0]}, remove=["control.q_max"]))
     else:
         problem = _general(case)
-    T = 3.0
-    ref = _pair_state(problem, T, 1e-14)
-    ref_error = np.abs(ref - _pair_state(problem, T, 1e-13)).max()
-    errors = _fixed_step_errors(MODELS["relative"], problem.y0, problem.p, p, T, runs, ref)
-    assert min(errors) > 100 * ref_error, (errors, ref_error)
-    assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
+    _assert_order_against_the_pair(MODELS["relative"], problem.y0, problem.p, p, 3.0, runs)
 
 
 #: the series (default tolerance) against the pair at rtol 1e-13, each restarted at
@@ -771,20 +770,7 @@ def test_ltv_order_of_convergence_about_a_smooth_profile(p, runs):
     :func:`test_order_of_convergence_beyond_charge_only`, from an offset state."""
     problem, prm, _, _ = _ltv("smooth", **{"reference.sigma": [1500.0, 2500.0]})
     x0 = np.array([0.05, 0.01, 0.3, -0.02, 0.02, 0.01])
-    T = 3.0
-
-    def pair(rtol):
-        out = np.empty((2, 6))
-        status = engine._integrate_any(MODELS["ltv"], x0, prm, np.array([0.0, T]), rtol,
-                                       1e-2 * rtol, 0.0, 10**7, out)
-        assert status[0] == 0
-        return out[-1]
-
-    ref = pair(1e-14)
-    ref_error = np.abs(ref - pair(1e-13)).max()
-    errors = _fixed_step_errors(MODELS["ltv"], x0, prm, p, T, runs, ref)
-    assert min(errors) > 100 * ref_error, (errors, ref_error)
-    assert _measured_order(errors) == pytest.approx([p, p], abs=0.3), errors
+    _assert_order_against_the_pair(MODELS["ltv"], x0, prm, p, 3.0, runs)
 
 
 #: the linear model about the reference by the series (default tolerance) against
