@@ -462,7 +462,7 @@ MUTANTS = [
            "integrate_run_lean(\n                model, Y0[r], P[r], t_eval, rtol, atol, "
            "contact[r], max_steps, out[r])",
            "integrate_run_lean(\n                model, Y0[r], P[r], t_eval, rtol, atol, "
-           "contact[r], max_steps, out[0])", ("tests/test_ensemble.py",)),
+           "contact[r], max_steps, out[0])", ("tests/test_ensemble.py", "tests/test_lanes.py")),
     Mutant("linear-psi-dl-disturbance", PKG + "configurations/base.py",
            "    return [0, -2 * rate / l_ref, 0, -accel, 0, 0]",
            "    return [0, -1 * rate / l_ref, 0, -accel, 0, 0]",
